@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.22)
+project(kilonova VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(KILONOVA_BUILD_TESTS "Build the C++ unit tests" ON)
+option(KILONOVA_NATIVE "Optimise for the build machine (-march=native)" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(KILONOVA_NATIVE)
+  add_compile_options($<$<CONFIG:Release>:-march=native>)
+endif()
+
+find_package(OpenMP REQUIRED)
+find_package(PkgConfig REQUIRED)
+# Debian ships serial and MPI builds of HDF5 side by side; name the serial one
+# explicitly so the alternatives system cannot switch it under us.
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-serial)
+pkg_check_modules(YAMLCPP REQUIRED IMPORTED_TARGET yaml-cpp)
+pkg_check_modules(FMT REQUIRED IMPORTED_TARGET fmt)
+
+configure_file(src/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/kilonova/version.hpp @ONLY)
+
+file(GLOB_RECURSE KILONOVA_LIB_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+list(FILTER KILONOVA_LIB_SOURCES EXCLUDE REGEX ".*/src/app/main\\.cpp$")
+add_library(kilonova_lib STATIC ${KILONOVA_LIB_SOURCES})
+target_include_directories(kilonova_lib PUBLIC src ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(kilonova_lib PUBLIC OpenMP::OpenMP_CXX PkgConfig::HDF5
+                                          PkgConfig::YAMLCPP PkgConfig::FMT)
+
+add_executable(kilonova src/app/main.cpp)
+target_link_libraries(kilonova PRIVATE kilonova_lib)
+
+if(KILONOVA_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB_RECURSE KILONOVA_UNIT_TESTS CONFIGURE_DEPENDS tests/unit/*.cpp)
+  add_executable(kilonova_unit_tests ${KILONOVA_UNIT_TESTS})
+  target_link_libraries(kilonova_unit_tests PRIVATE kilonova_lib GTest::gtest_main)
+  include(GoogleTest)
+  gtest_discover_tests(kilonova_unit_tests DISCOVERY_TIMEOUT 60)
+endif()

@@ -1,0 +1,36 @@
+# kilonova: the user's entry points. `make run` and `make test` work on a
+# fresh Debian 12 machine: both install what is missing first.
+BUILD_DIR ?= build
+JOBS ?= $(shell nproc)
+PYTHON := .venv/bin/python
+PROBLEM ?= problems/sod.yaml
+RUN_DIR ?= out/sod
+
+.PHONY: setup build run test unit-test validation-test format clean
+
+setup:
+	@bash scripts/setup.sh
+
+$(BUILD_DIR)/CMakeCache.txt:
+	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release
+
+build: setup $(BUILD_DIR)/CMakeCache.txt
+	cmake --build $(BUILD_DIR) -j $(JOBS)
+
+run: build
+	$(BUILD_DIR)/bin/kilonova run $(PROBLEM) -P Output:directory=$(RUN_DIR)
+	$(PYTHON) -m kilonova.analysis compare $(RUN_DIR) --plot $(RUN_DIR)/profiles.png
+
+unit-test: build
+	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+validation-test: build
+	$(PYTHON) -m pytest -q tests/python tests/validation
+
+test: unit-test validation-test
+
+format:
+	clang-format -i $$(git ls-files 'src/*.hpp' 'src/*.cpp' 'tests/unit/*.cpp' 'bench/*.cpp')
+
+clean:
+	rm -rf $(BUILD_DIR)

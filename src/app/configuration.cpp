@@ -1,0 +1,39 @@
+#include "app/configuration.hpp"
+
+#include <fmt/format.h>
+
+#include "boundary/boundary.hpp"
+#include "core/error.hpp"
+#include "eos/eos.hpp"
+#include "hydro/sph_config.hpp"
+#include "integrate/run_config.hpp"
+#include "problems/problem.hpp"
+
+namespace kilonova {
+
+ParameterSchema build_schema(const RawParameters& raw) {
+  ParameterSchema schema;
+  schema.add(string_param("Problem", "type", std::nullopt, "initial conditions", problem_names()));
+  auto dimension = integer_param("Problem", "dimension", 1, "number of space dimensions");
+  schema.add(at_most(at_least(std::move(dimension), 1), 3));
+
+  // The problem's own keys depend on its type, so check the type first.
+  const auto type = raw.scalar("Problem", "type");
+  if (type) {
+    const auto& names = problem_names();
+    if (std::find(names.begin(), names.end(), *type) != names.end())
+      declare_problem_parameters(*type, schema);
+  }
+  declare_sph_parameters(schema);
+  declare_eos_parameters(schema);
+  declare_boundary_parameters(schema);
+  declare_run_parameters(schema);
+  return schema;
+}
+
+Parameters load_parameters(const std::string& file, const std::vector<std::string>& overrides) {
+  const RawParameters raw = RawParameters::load(file, overrides);
+  return Parameters::validate(raw, build_schema(raw));
+}
+
+}  // namespace kilonova

@@ -1,0 +1,94 @@
+// The kilonova command: `kilonova run FILE.yaml [-P Section:key=value ...]`.
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "app/configuration.hpp"
+#include "app/run.hpp"
+#include "core/error.hpp"
+#include "kilonova/version.hpp"
+
+namespace {
+
+constexpr const char* usage = R"(kilonova: smoothed-particle hydrodynamics for compressible astrophysical flows
+
+usage:
+  kilonova run FILE.yaml [-P Section:key=value ...] [--quiet]
+  kilonova parameters FILE.yaml [-P Section:key=value ...]
+      print every parameter of the run, defaults filled in, as YAML
+  kilonova --help | --version
+
+A parameter file has the sections Problem, SPH, EOS, Boundary, TimeIntegration
+and Output; see problems/*.yaml and README.md. Bad input exits with code 2.
+)";
+
+struct CommandLine {
+  std::string command, file;
+  std::vector<std::string> overrides;
+  bool quiet = false;
+};
+
+CommandLine parse_command_line(int argc, char** argv) {
+  CommandLine cl;
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty()) throw kilonova::InputError("no command given; try 'kilonova --help'");
+  cl.command = args[0];
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    if (arg == "-P" || arg == "--param") {
+      if (i + 1 >= args.size()) throw kilonova::InputError(arg + ": expects Section:key=value");
+      cl.overrides.push_back(args[++i]);
+    } else if (arg.rfind("-P", 0) == 0 && arg.size() > 2) {
+      cl.overrides.push_back(arg.substr(2));
+    } else if (arg == "--quiet" || arg == "-q") {
+      cl.quiet = true;
+    } else if (!arg.empty() && arg[0] == '-') {
+      throw kilonova::InputError("unknown option '" + arg + "'; allowed: -P, --quiet");
+    } else if (cl.file.empty()) {
+      cl.file = arg;
+    } else {
+      throw kilonova::InputError("unexpected argument '" + arg + "'");
+    }
+  }
+  return cl;
+}
+
+int run(int argc, char** argv) {
+  const CommandLine cl = parse_command_line(argc, argv);
+  if (cl.command == "--help" || cl.command == "-h" || cl.command == "help") {
+    std::fputs(usage, stdout);
+    return 0;
+  }
+  if (cl.command == "--version") {
+    fmt::print("kilonova {}\n", kilonova::version_string);
+    return 0;
+  }
+  if (cl.command != "run" && cl.command != "parameters")
+    throw kilonova::InputError("unknown command '" + cl.command +
+                               "'; allowed: run, parameters, --help, --version");
+  if (cl.file.empty()) throw kilonova::InputError(cl.command + ": expects a parameter file");
+  const kilonova::Parameters params = kilonova::load_parameters(cl.file, cl.overrides);
+  if (cl.command == "parameters") {
+    fmt::print("{}", params.to_yaml());
+    return 0;
+  }
+  kilonova::run_simulation(params, kilonova::RunOptions{cl.quiet});
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const kilonova::InputError& e) {
+    fmt::print(stderr, "kilonova: error: {}\n", e.what());
+    return kilonova::exit_code_input_error;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "kilonova: run failed: {}\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,34 @@
+#pragma once
+// The simulation box [0, L_i) on each axis, with the periodicity of each axis.
+#include <array>
+#include <cmath>
+
+#include "core/vec.hpp"
+
+namespace kilonova {
+
+template <int D>
+struct Box {
+  Vec<D> length;
+  std::array<bool, D> periodic{};
+
+  // Separation a - b folded to the nearest periodic image.
+  Vec<D> separation(const Vec<D>& a, const Vec<D>& b) const {
+    Vec<D> d = a - b;
+    for (int i = 0; i < D; ++i)
+      if (periodic[i]) d[i] -= length[i] * std::nearbyint(d[i] / length[i]);
+    return d;
+  }
+
+  // Maps a position back into [0, L) on periodic axes.
+  Vec<D> wrap(Vec<D> x) const {
+    for (int i = 0; i < D; ++i) {
+      if (!periodic[i]) continue;
+      x[i] -= length[i] * std::floor(x[i] / length[i]);
+      if (x[i] >= length[i]) x[i] = 0.0;  // guard the rounding of -tiny + L
+    }
+    return x;
+  }
+};
+
+}  // namespace kilonova

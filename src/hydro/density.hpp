@@ -1,0 +1,148 @@
+#pragma once
+// Density by kernel summation (seed eq. 1) with the smoothing length solved
+// self-consistently, h = eta (m / rho)^(1/D), per particle.
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/particles.hpp"
+#include "hydro/sph_config.hpp"
+#include "kernels/kernels.hpp"
+#include "tree/octree.hpp"
+
+namespace kilonova {
+
+struct SmoothingLengthSolution {
+  double h = 0.0;
+  double rho = 0.0;
+  int iterations = 0;
+  bool converged = false;
+  bool radius_too_small = false;  // the root lies beyond the candidates' radius
+};
+
+// Kernel-summed density and its h-derivative over the candidates (r_j, m_j).
+template <class Kernel, int D>
+inline void density_sum(double h, const double* r, const double* m, std::size_t n, double& rho,
+                        double& drho_dh) {
+  rho = 0.0;
+  drho_dh = 0.0;
+  for (std::size_t j = 0; j < n; ++j) {
+    rho += m[j] * kernel_value<Kernel, D>(r[j], h);
+    drho_dh += m[j] * kernel_dh<Kernel, D>(r[j], h);
+  }
+}
+
+// Solves f(h) = sum_j m_j W(r_j, h) - m_a (eta/h)^D = 0 by Newton-Raphson,
+// falling back to bisection whenever a Newton step leaves the bracket. The
+// candidates must hold every particle within search_radius (self included),
+// so h is valid up to search_radius / support.
+template <class Kernel, int D>
+SmoothingLengthSolution solve_smoothing_length(double m_a, double eta, double h_guess,
+                                               const double* r, const double* m, std::size_t n,
+                                               double search_radius, double tolerance,
+                                               int max_iterations) {
+  SmoothingLengthSolution out;
+  const double h_limit = search_radius / Kernel::support;
+  double lo = 0.0, hi = h_limit;
+  bool hi_bracketed = false;  // f(hi) >= 0 has been seen
+  double h = std::min(h_guess, h_limit);
+  for (int it = 1; it <= max_iterations; ++it) {
+    double rho_sum, drho_dh;
+    density_sum<Kernel, D>(h, r, m, n, rho_sum, drho_dh);
+    const double rho_eta = m_a * std::pow(eta / h, D);
+    const double f = rho_sum - rho_eta;
+    const double df = drho_dh + D * rho_eta / h;
+    out.iterations = it;
+    if (f < 0.0) {
+      lo = h;
+    } else {
+      hi = h;
+      hi_bracketed = true;
+    }
+    double h_new = df > 0.0 ? h - f / df : -1.0;
+    if (!(h_new > lo && h_new < hi)) {
+      if (!hi_bracketed && h_new >= hi) {
+        if (h >= h_limit * (1.0 - 1e-12)) {  // f < 0 all the way to the radius limit
+          out.h = std::max(h_new, 1.5 * h);
+          out.radius_too_small = true;
+          return out;
+        }
+        h_new = h_limit;  // test the end of the valid range next
+      } else {
+        h_new = 0.5 * (lo + hi);
+      }
+    }
+    if (std::abs(h_new - h) <= tolerance * h) {
+      out.h = h_new;
+      density_sum<Kernel, D>(h_new, r, m, n, out.rho, drho_dh);
+      out.converged = true;
+      return out;
+    }
+    h = h_new;
+  }
+  out.h = h;
+  return out;
+}
+
+struct DensityStats {
+  long h_iterations = 0;      // summed over particles
+  int max_h_iterations = 0;
+  long neighbour_searches = 0;
+};
+
+// Solves h and rho for every active particle; frozen particles keep theirs.
+template <class Kernel, int D>
+DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphConfig& config) {
+  const std::size_t n = p.size();
+  DensityStats stats;
+  long iterations = 0, searches = 0;
+  int max_iterations = 0;
+  std::atomic<long> failed_id{-1};
+#pragma omp parallel reduction(+ : iterations, searches) reduction(max : max_iterations)
+  {
+    std::vector<double> r, m;
+#pragma omp for schedule(dynamic, 64)
+    for (std::size_t a = 0; a < n; ++a) {
+      if (p.frozen[a]) continue;
+      double h_guess = p.h[a];
+      double radius = Kernel::support * h_guess * 1.1;
+      SmoothingLengthSolution s;
+      for (int attempt = 0; attempt < 30; ++attempt) {
+        r.clear(), m.clear();
+        tree.for_each_neighbour(p.x, p.x[a], radius, false, 0.0,
+                                [&](std::uint32_t j, const Vec<D>&, double r2) {
+                                  r.push_back(std::sqrt(r2));
+                                  m.push_back(p.m[j]);
+                                });
+        ++searches;
+        s = solve_smoothing_length<Kernel, D>(p.m[a], config.eta, h_guess, r.data(), m.data(),
+                                              r.size(), radius, config.h_tolerance,
+                                              config.h_max_iterations);
+        iterations += s.iterations;
+        max_iterations = std::max(max_iterations, s.iterations);
+        if (!s.radius_too_small) break;
+        h_guess = s.h;
+        radius = Kernel::support * s.h * 1.1;
+      }
+      if (!s.converged) {
+        failed_id = static_cast<long>(p.id[a]);
+        continue;
+      }
+      p.h[a] = s.h;
+      p.rho[a] = s.rho;
+    }
+  }
+  if (failed_id >= 0)
+    throw std::runtime_error("smoothing-length iteration did not converge for particle " +
+                             std::to_string(failed_id.load()));
+  stats.h_iterations = iterations;
+  stats.max_h_iterations = max_iterations;
+  stats.neighbour_searches = searches;
+  return stats;
+}
+
+}  // namespace kilonova

@@ -1,0 +1,120 @@
+#pragma once
+// Newtonian SPH momentum and energy equations with Monaghan artificial
+// viscosity (seed eqs. 7-9), pair kernel gradients at h_ab = (h_a + h_b)/2.
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "core/box.hpp"
+#include "core/particles.hpp"
+#include "hydro/sph_config.hpp"
+#include "kernels/kernels.hpp"
+#include "tree/octree.hpp"
+
+namespace kilonova {
+
+// Pi_ab of seed eq. 9; vr = v_ab . r_ab, zero for receding pairs.
+inline double monaghan_viscosity(double vr, double r2, double h_bar, double c_bar,
+                                 double rho_bar, double alpha, double beta, double epsilon) {
+  if (vr >= 0.0) return 0.0;
+  const double mu = h_bar * vr / (r2 + epsilon * h_bar * h_bar);
+  return (-alpha * c_bar * mu + beta * mu * mu) / rho_bar;
+}
+
+// Pair signal velocity (Monaghan 1997): approaching pairs add 3|w_ab|.
+inline double signal_velocity(double c_a, double c_b, double vr_over_r) {
+  return c_a + c_b - 3.0 * std::min(0.0, vr_over_r);
+}
+
+// Contribution of neighbour b to dv_a/dt (eq. 8, per unit grad W) and to du_a/dt (eq. 7).
+struct PairTerms {
+  double acceleration_factor;  // dv_a/dt += -acceleration_factor * grad W
+  double energy_factor;        // du_a/dt += energy_factor * v_ab . grad W
+};
+
+inline PairTerms newtonian_pair_terms(double m_b, double P_a_over_rho2, double P_b_over_rho2,
+                                      double viscosity) {
+  return {m_b * (P_a_over_rho2 + P_b_over_rho2 + viscosity),
+          m_b * (P_a_over_rho2 + 0.5 * viscosity)};
+}
+
+struct ForceStats {
+  long interactions = 0;
+  int max_neighbours = 0;
+  int min_neighbours = 0;
+};
+
+// Accelerations, du/dt and signal velocities of the active particles, from
+// positions, densities, pressures and sound speeds, and the given velocities
+// (the predicted ones in the leapfrog).
+template <class Kernel, int D>
+ForceStats compute_forces(Particles<D>& p, const std::vector<Vec<D>>& velocity,
+                          const Octree<D>& tree, const SphConfig& config) {
+  const std::size_t n = p.size();
+  long interactions = 0;
+  int max_neighbours = 0, min_neighbours = 1 << 30;
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : interactions) \
+    reduction(max : max_neighbours) reduction(min : min_neighbours)
+  for (std::size_t a = 0; a < n; ++a) {
+    if (p.frozen[a]) {
+      p.a[a] = Vec<D>{};
+      p.du[a] = 0.0;
+      p.vsig[a] = p.cs[a];
+      continue;
+    }
+    const double h_a = p.h[a], rho_a = p.rho[a], c_a = p.cs[a];
+    const double P_a_over_rho2 = p.P[a] / (rho_a * rho_a);
+    const Vec<D> v_a = velocity[a];
+    Vec<D> acc{};
+    double du = 0.0, vsig = c_a;
+    int neighbours = 0;
+    tree.for_each_neighbour(
+        p.x, p.x[a], Kernel::support * h_a, true, Kernel::support,
+        [&](std::uint32_t b, const Vec<D>& r_ab, double r2) {
+          if (b == a) return;
+          const double h_bar = 0.5 * (h_a + p.h[b]);
+          if (r2 >= Kernel::support * Kernel::support * h_bar * h_bar) return;
+          const double r = std::sqrt(r2);
+          const Vec<D> grad_w = r_ab * (kernel_dr<Kernel, D>(r, h_bar) / r);
+          const Vec<D> v_ab = v_a - velocity[b];
+          const double vr = dot(v_ab, r_ab);
+          const double rho_b = p.rho[b];
+          const double viscosity =
+              monaghan_viscosity(vr, r2, h_bar, 0.5 * (c_a + p.cs[b]), 0.5 * (rho_a + rho_b),
+                                 config.alpha, config.beta, config.epsilon);
+          const PairTerms t =
+              newtonian_pair_terms(p.m[b], P_a_over_rho2, p.P[b] / (rho_b * rho_b), viscosity);
+          acc -= grad_w * t.acceleration_factor;
+          du += t.energy_factor * dot(v_ab, grad_w);
+          vsig = std::max(vsig, signal_velocity(c_a, p.cs[b], vr / r));
+          ++neighbours;
+        });
+    p.a[a] = acc;
+    p.du[a] = du;
+    p.vsig[a] = vsig;
+    interactions += neighbours;
+    max_neighbours = std::max(max_neighbours, neighbours);
+    min_neighbours = std::min(min_neighbours, neighbours);
+  }
+  return {interactions, max_neighbours, min_neighbours == (1 << 30) ? 0 : min_neighbours};
+}
+
+// Courant and force conditions of one particle.
+inline double particle_time_step(double h, double vsig, double acceleration, double cfl,
+                                 double force_factor) {
+  double dt = vsig > 0.0 ? cfl * h / vsig : HUGE_VAL;
+  if (acceleration > 0.0) dt = std::min(dt, force_factor * std::sqrt(h / acceleration));
+  return dt;
+}
+
+template <int D>
+double global_time_step(const Particles<D>& p, double cfl, double force_factor) {
+  double dt = HUGE_VAL;
+#pragma omp parallel for reduction(min : dt)
+  for (std::size_t a = 0; a < p.size(); ++a)
+    if (!p.frozen[a])
+      dt = std::min(dt, particle_time_step(p.h[a], p.vsig[a], norm(p.a[a]), cfl, force_factor));
+  return dt;
+}
+
+}  // namespace kilonova

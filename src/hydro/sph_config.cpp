@@ -1,0 +1,41 @@
+#include "hydro/sph_config.hpp"
+
+#include "core/params.hpp"
+#include "kernels/kernels.hpp"
+
+namespace kilonova {
+
+void declare_sph_parameters(ParameterSchema& schema) {
+  schema.add(string_param("SPH", "kernel", "M4", "smoothing kernel", kernel_names()));
+  schema.add(at_least(real_param("SPH", "eta", 0.0,
+                                 "h = eta (m/rho)^(1/D); 0 picks the kernel's default "
+                                 "(M4 1.2, M6 1.0, WendlandC2 1.3, C4 1.5, C6 1.7)"),
+                      0.0));
+  schema.add(at_least(real_param("SPH", "alpha", 1.0, "artificial viscosity alpha"), 0.0));
+  schema.add(at_least(real_param("SPH", "beta", 2.0, "artificial viscosity beta"), 0.0));
+  schema.add(greater_than(real_param("SPH", "epsilon", 0.01, "viscosity softening epsilon"), 0.0));
+  schema.add(less_than(greater_than(real_param("SPH", "h_tolerance", 1e-6,
+                                               "relative tolerance of the h iteration"),
+                                    0.0),
+                       0.1));
+  schema.add(at_least(integer_param("SPH", "h_max_iterations", 50,
+                                    "iterations of the h solve before it is an error"),
+                      1));
+}
+
+SphConfig read_sph_config(const Parameters& params) {
+  SphConfig config;
+  config.kernel = params.string("SPH", "kernel");
+  config.eta = params.real("SPH", "eta");
+  if (config.eta == 0.0) config.eta = with_kernel(config.kernel, [](auto k) { return k.default_eta; });
+  else if (config.eta < 0.5 || config.eta > 3.0)
+    params.fail("SPH", "eta", "must be 0 (kernel default) or between 0.5 and 3");
+  config.alpha = params.real("SPH", "alpha");
+  config.beta = params.real("SPH", "beta");
+  config.epsilon = params.real("SPH", "epsilon");
+  config.h_tolerance = params.real("SPH", "h_tolerance");
+  config.h_max_iterations = static_cast<int>(params.integer("SPH", "h_max_iterations"));
+  return config;
+}
+
+}  // namespace kilonova

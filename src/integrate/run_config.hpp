@@ -1,0 +1,31 @@
+#pragma once
+// Time-integration and output settings (sections TimeIntegration and Output).
+#include <string>
+#include <vector>
+
+namespace kilonova {
+
+class ParameterSchema;
+class Parameters;
+
+struct TimeConfig {
+  double start_time = 0.0;
+  double end_time = 0.0;
+  double cfl = 0.3;           // dt <= cfl h / v_sig
+  double force_factor = 0.25; // dt <= force_factor sqrt(h / |a|)
+  long max_steps = 0;
+};
+
+struct OutputConfig {
+  std::string directory = "output";
+  std::vector<double> times;  // snapshot times, sorted, inside (start, end]
+  double interval = 0.0;      // > 0: also a snapshot every interval
+  bool write_initial = true;
+  long status_every = 10;
+};
+
+void declare_run_parameters(ParameterSchema& schema);
+TimeConfig read_time_config(const Parameters& params);
+OutputConfig read_output_config(const Parameters& params, const TimeConfig& time);
+
+}  // namespace kilonova

@@ -1,0 +1,35 @@
+#pragma once
+// GADGET/SWIFT-style HDF5 snapshots (DESIGN.md section 2), readable by yt,
+// h5py and splash. Written under a temporary name and renamed, so a killed
+// run never leaves a half-written file under the final name.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace kilonova {
+
+struct SnapshotData {
+  int dimension = 1;
+  double time = 0.0;
+  std::array<double, 3> box_lengths{1.0, 1.0, 1.0};
+  std::array<bool, 3> periodic{false, false, false};
+  std::string kernel_name;
+  double kernel_support = 2.0;  // in units of h
+  std::string scheme = "newtonian";
+  std::vector<double> coordinates, velocities;  // N x 3, unused dimensions zero
+  std::vector<double> masses, density, internal_energy, pressure, smoothing_length, sound_speed;
+  std::vector<std::uint64_t> ids;
+  std::vector<std::uint8_t> frozen;
+  std::vector<std::pair<std::string, std::string>> parameters;  // "Section:key" -> text
+
+  std::size_t size() const { return masses.size(); }
+};
+
+void write_snapshot(const std::string& path, const SnapshotData& data);
+
+// Writes `text` to `path` atomically (temporary file, then rename).
+void write_text_file_atomically(const std::string& path, const std::string& text);
+
+}  // namespace kilonova

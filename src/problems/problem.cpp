@@ -1,0 +1,59 @@
+#include "problems/problem.hpp"
+
+#include <cmath>
+
+#include "core/error.hpp"
+#include "core/params.hpp"
+#include "problems/sod.hpp"
+
+namespace kilonova {
+
+const std::vector<std::string>& problem_names() {
+  static const std::vector<std::string> names{"sod"};
+  return names;
+}
+
+void declare_problem_parameters(const std::string& type, ParameterSchema& schema) {
+  if (type == "sod") return declare_sod_parameters(schema);
+  throw std::logic_error("problem without parameters: " + type);
+}
+
+template <int D>
+InitialConditions<D> make_initial_conditions(const Parameters& params, const EquationOfState& eos,
+                                             double eta) {
+  const std::string& type = params.string("Problem", "type");
+  if (type == "sod") return make_sod<D>(params, eos, eta);
+  throw std::logic_error("problem without initial conditions: " + type);
+}
+
+template <int D>
+void append_uniform_state(Particles<D>& p, const std::vector<Vec<D>>& positions, double mass,
+                          double density, const Vec<D>& velocity, double internal_energy,
+                          double eta) {
+  const std::size_t first = p.size();
+  p.resize(first + positions.size());
+  const double h = eta * std::pow(mass / density, 1.0 / D);
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    const std::size_t a = first + i;
+    p.x[a] = positions[i];
+    p.v[a] = velocity;
+    p.m[a] = mass;
+    p.rho[a] = density;
+    p.u[a] = internal_energy;
+    p.h[a] = h;
+    p.id[a] = a + 1;
+    p.frozen[a] = 0;
+  }
+}
+
+#define KILONOVA_INSTANTIATE(D)                                                               \
+  template InitialConditions<D> make_initial_conditions<D>(const Parameters&,                 \
+                                                           const EquationOfState&, double);   \
+  template void append_uniform_state<D>(Particles<D>&, const std::vector<Vec<D>>&, double,    \
+                                        double, const Vec<D>&, double, double);
+KILONOVA_INSTANTIATE(1)
+KILONOVA_INSTANTIATE(2)
+KILONOVA_INSTANTIATE(3)
+#undef KILONOVA_INSTANTIATE
+
+}  // namespace kilonova

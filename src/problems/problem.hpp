@@ -1,0 +1,36 @@
+#pragma once
+// Initial conditions: each problem declares its parameters and builds the
+// particles and the box for a dimension chosen at run time.
+#include <string>
+#include <vector>
+
+#include "core/particles.hpp"
+#include "core/vec.hpp"
+
+namespace kilonova {
+
+class ParameterSchema;
+class Parameters;
+class EquationOfState;
+
+template <int D>
+struct InitialConditions {
+  Particles<D> particles;  // x, v, m, rho (prescribed), u, h (first guess), id set
+  Vec<D> box_length;
+};
+
+const std::vector<std::string>& problem_names();
+void declare_problem_parameters(const std::string& type, ParameterSchema& schema);
+
+template <int D>
+InitialConditions<D> make_initial_conditions(const Parameters& params, const EquationOfState& eos,
+                                             double eta);
+
+// Fills m, rho, u and the first guess of h for particles of a uniform state;
+// ids are assigned from `first_id`.
+template <int D>
+void append_uniform_state(Particles<D>& p, const std::vector<Vec<D>>& positions, double mass,
+                          double density, const Vec<D>& velocity, double internal_energy,
+                          double eta);
+
+}  // namespace kilonova

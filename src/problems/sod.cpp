@@ -1,0 +1,108 @@
+#include "problems/sod.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "core/params.hpp"
+#include "eos/eos.hpp"
+#include "problems/lattice.hpp"
+
+namespace kilonova {
+
+void declare_sod_parameters(ParameterSchema& schema) {
+  const char* const sides[2] = {"left", "right"};
+  const double density[2] = {1.0, 0.125}, pressure[2] = {1.0, 0.1};
+  for (int s = 0; s < 2; ++s) {
+    const std::string side = sides[s];
+    schema.add(greater_than(
+        real_param("Problem", side + "_density", density[s], side + " state density"), 0.0));
+    schema.add(real_param("Problem", side + "_velocity", 0.0, side + " state x-velocity"));
+    schema.add(greater_than(
+        real_param("Problem", side + "_pressure", pressure[s], side + " state pressure"), 0.0));
+  }
+  schema.add(real_param("Problem", "interface", 0.5, "x position of the initial discontinuity"));
+  schema.add(at_least(real_param("Problem", "x_min", 0.0, "left end of the gas"), 0.0));
+  schema.add(greater_than(
+      real_param("Problem", "x_max", 1.0, "right end of the gas and of the box"), 0.0));
+  schema.add(greater_than(
+      real_param("Problem", "resolution", 800.0, "particles per unit length in the left state"),
+      0.0));
+  schema.add(greater_than(
+      real_param("Problem", "transverse_width", 0.1, "box width along y and z (2D/3D)"), 0.0));
+}
+
+namespace {
+
+long layers(double length, double spacing) {
+  return std::max(1L, std::lround(length / spacing));
+}
+
+}  // namespace
+
+// Both states are cubic lattices of particles of one mass. The left state has
+// spacing 1/resolution; the right state has the transverse spacing nearest to
+// (rho_L/rho_R)^(1/D) times that which divides the periodic width, and the
+// x-spacing that gives its density exactly with the same particle mass.
+template <int D>
+InitialConditions<D> make_sod(const Parameters& params, const EquationOfState& eos, double eta) {
+  const double x_min = params.real("Problem", "x_min"), x_max = params.real("Problem", "x_max");
+  const double interface = params.real("Problem", "interface");
+  const double resolution = params.real("Problem", "resolution");
+  const double width = params.real("Problem", "transverse_width");
+  if (!(x_min < interface && interface < x_max))
+    params.fail("Problem", "interface",
+                fmt::format("must lie inside the tube, {} < interface < {}", x_min, x_max));
+
+  struct State {
+    double rho, v, P;
+  };
+  const State left{params.real("Problem", "left_density"), params.real("Problem", "left_velocity"),
+                   params.real("Problem", "left_pressure")};
+  const State right{params.real("Problem", "right_density"),
+                    params.real("Problem", "right_velocity"),
+                    params.real("Problem", "right_pressure")};
+
+  const double spacing = 1.0 / resolution;
+  const long nx_left = std::lround((interface - x_min) * resolution);
+  if (nx_left < 1)
+    params.fail("Problem", "resolution",
+                fmt::format("gives no particle in the left state (need >= {})",
+                            1.0 / (interface - x_min)));
+  const long nt_left = D > 1 ? layers(width, spacing) : 1;
+  const double sx_left = (interface - x_min) / static_cast<double>(nx_left);
+  const double st_left = width / static_cast<double>(nt_left);
+  const double mass = left.rho * sx_left * std::pow(st_left, D - 1);
+
+  const double spacing_ratio = std::pow(left.rho / right.rho, 1.0 / D);
+  const long nt_right = D > 1 ? layers(width, st_left * spacing_ratio) : 1;
+  const double st_right = width / static_cast<double>(nt_right);
+  const double sx_right = mass / (right.rho * std::pow(st_right, D - 1));
+  const long nx_right = std::lround((x_max - interface) / sx_right);
+  if (nx_right < 1)
+    params.fail("Problem", "resolution", "gives no particle in the right state");
+
+  InitialConditions<D> ic;
+  ic.box_length[0] = x_max;
+  for (int i = 1; i < D; ++i) ic.box_length[i] = width;
+
+  auto add_state = [&](const State& s, double x0, double sx, double st, long nx, long nt) {
+    Vec<D> lo, step;
+    std::array<long, D> count;
+    lo[0] = x0, step[0] = sx, count[0] = nx;
+    for (int i = 1; i < D; ++i) lo[i] = 0.0, step[i] = st, count[i] = nt;
+    Vec<D> velocity;
+    velocity[0] = s.v;
+    append_uniform_state<D>(ic.particles, cubic_lattice<D>(lo, step, count), mass, s.rho,
+                            velocity, eos.internal_energy(s.rho, s.P), eta);
+  };
+  add_state(left, x_min, sx_left, st_left, nx_left, nt_left);
+  add_state(right, interface, sx_right, st_right, nx_right, nt_right);
+  return ic;
+}
+
+template InitialConditions<1> make_sod<1>(const Parameters&, const EquationOfState&, double);
+template InitialConditions<2> make_sod<2>(const Parameters&, const EquationOfState&, double);
+template InitialConditions<3> make_sod<3>(const Parameters&, const EquationOfState&, double);
+
+}  // namespace kilonova

@@ -1,0 +1,183 @@
+#pragma once
+// An octree (binary tree in 1D, quadtree in 2D) over particles sorted along the
+// Morton curve. Nodes hold tight bounding boxes and the largest smoothing
+// length below them, so a walk can find every particle within a given radius
+// of a point (gather) or every particle whose own kernel reaches the point
+// (scatter), across periodic boundaries.
+#include <algorithm>
+#include <cstdint>
+#include <numeric>
+#include <vector>
+
+#include "core/box.hpp"
+#include "core/vec.hpp"
+#include "tree/morton.hpp"
+
+namespace kilonova {
+
+template <int D>
+class Octree {
+ public:
+  struct Node {
+    Vec<D> lo, hi;       // tight bounding box of the node's particles
+    double h_max = 0.0;  // largest smoothing length among them
+    std::uint32_t begin = 0, end = 0;
+    std::int32_t first_child = -1;  // children are stored contiguously
+    std::uint32_t child_count = 0;
+  };
+
+  // Order in which the particles must be stored for build(): sorted by Morton key
+  // within the bounding cube of the positions. Stable, so ties keep their order.
+  static std::vector<std::uint32_t> morton_order(const std::vector<Vec<D>>& x,
+                                                 std::vector<std::uint64_t>& keys_out) {
+    const std::size_t n = x.size();
+    Vec<D> lo, hi;
+    for (int i = 0; i < D; ++i) lo[i] = hi[i] = n ? x[0][i] : 0.0;
+    for (const auto& p : x)
+      for (int i = 0; i < D; ++i) lo[i] = std::min(lo[i], p[i]), hi[i] = std::max(hi[i], p[i]);
+    double size = 0.0;
+    for (int i = 0; i < D; ++i) size = std::max(size, hi[i] - lo[i]);
+    size = size > 0.0 ? size * (1.0 + 1e-12) : 1.0;
+
+    std::vector<std::uint64_t> keys(n);
+    for (std::size_t i = 0; i < n; ++i) keys[i] = morton_key<D>(x[i], lo, size);
+    std::vector<std::uint32_t> order(n);
+    std::iota(order.begin(), order.end(), 0u);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
+    keys_out.resize(n);
+    for (std::size_t i = 0; i < n; ++i) keys_out[i] = keys[order[i]];
+    return order;
+  }
+
+  // Builds the tree over positions already in Morton order (keys ascending).
+  void build(const std::vector<Vec<D>>& x, const std::vector<std::uint64_t>& sorted_keys,
+             const Box<D>& box, std::uint32_t leaf_size = 12) {
+    box_ = box;
+    nodes_.clear();
+    if (x.empty()) return;
+    nodes_.push_back(Node{{}, {}, 0.0, 0, static_cast<std::uint32_t>(x.size()), -1, 0});
+    split(0, 0, sorted_keys, leaf_size);
+    compute_bounds(0, x);
+  }
+
+  // Sets every node's h_max from the particles' smoothing lengths.
+  void update_h_max(const std::vector<double>& h) {
+    if (!nodes_.empty()) compute_h_max(0, h);
+  }
+
+  // Calls visit(j, separation x - x_j, r^2) for every particle j with
+  // r < radius (gather). With `scatter`, also for every j whose own reach
+  // reach_per_h * h_j exceeds r (needs update_h_max first).
+  template <class Visit>
+  void for_each_neighbour(const std::vector<Vec<D>>& x, const Vec<D>& centre, double radius,
+                          bool scatter, double reach_per_h, Visit&& visit) const {
+    if (nodes_.empty()) return;
+    std::uint32_t stack[256];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const Node& node = nodes_[stack[--top]];
+      const double reach = scatter ? std::max(radius, reach_per_h * node.h_max) : radius;
+      if (box_distance2(node, centre) >= reach * reach) continue;
+      if (node.first_child < 0) {
+        for (std::uint32_t j = node.begin; j < node.end; ++j) {
+          const Vec<D> d = box_.separation(centre, x[j]);
+          const double r2 = norm2(d);
+          if (r2 < reach * reach) visit(j, d, r2);
+        }
+      } else {
+        for (std::uint32_t c = 0; c < node.child_count; ++c)
+          stack[top++] = static_cast<std::uint32_t>(node.first_child) + c;
+      }
+    }
+  }
+
+  const std::vector<Node>& nodes() const { return nodes_; }
+
+ private:
+  void split(std::uint32_t index, int level, const std::vector<std::uint64_t>& keys,
+             std::uint32_t leaf_size) {
+    const std::uint32_t begin = nodes_[index].begin, end = nodes_[index].end;
+    if (end - begin <= leaf_size || level >= morton_bits_per_axis<D>) return;
+    const int shift = D * (morton_bits_per_axis<D> - 1 - level);
+    constexpr std::uint64_t digits = std::uint64_t{1} << D;
+    const auto first = nodes_.size();
+    std::uint32_t start = begin;
+    for (std::uint64_t digit = 0; digit < digits && start < end; ++digit) {
+      // Keys share the prefix above `shift`, so the digit is monotone in the range.
+      auto stop = static_cast<std::uint32_t>(
+          std::partition_point(keys.begin() + start, keys.begin() + end,
+                               [&](std::uint64_t k) { return ((k >> shift) & (digits - 1)) <= digit; }) -
+          keys.begin());
+      if (stop > start) nodes_.push_back(Node{{}, {}, 0.0, start, stop, -1, 0});
+      start = stop;
+    }
+    const auto count = static_cast<std::uint32_t>(nodes_.size() - first);
+    if (count == 1) {  // all particles in one child: descend without a new level of nodes
+      nodes_.pop_back();
+      split(index, level + 1, keys, leaf_size);
+      return;
+    }
+    nodes_[index].first_child = static_cast<std::int32_t>(first);
+    nodes_[index].child_count = count;
+    for (std::uint32_t c = 0; c < count; ++c)
+      split(static_cast<std::uint32_t>(first + c), level + 1, keys, leaf_size);
+  }
+
+  void compute_bounds(std::uint32_t index, const std::vector<Vec<D>>& x) {
+    Node& node = nodes_[index];
+    if (node.first_child < 0) {
+      node.lo = node.hi = x[node.begin];
+      for (std::uint32_t j = node.begin + 1; j < node.end; ++j)
+        for (int i = 0; i < D; ++i)
+          node.lo[i] = std::min(node.lo[i], x[j][i]), node.hi[i] = std::max(node.hi[i], x[j][i]);
+      return;
+    }
+    for (std::uint32_t c = 0; c < node.child_count; ++c) {
+      const std::uint32_t child = static_cast<std::uint32_t>(node.first_child) + c;
+      compute_bounds(child, x);
+      const Node& ch = nodes_[child];
+      Node& self = nodes_[index];  // re-fetch: recursion does not reallocate, but be explicit
+      if (c == 0) {
+        self.lo = ch.lo, self.hi = ch.hi;
+      } else {
+        for (int i = 0; i < D; ++i)
+          self.lo[i] = std::min(self.lo[i], ch.lo[i]), self.hi[i] = std::max(self.hi[i], ch.hi[i]);
+      }
+    }
+  }
+
+  double compute_h_max(std::uint32_t index, const std::vector<double>& h) {
+    Node& node = nodes_[index];
+    double h_max = 0.0;
+    if (node.first_child < 0) {
+      for (std::uint32_t j = node.begin; j < node.end; ++j) h_max = std::max(h_max, h[j]);
+    } else {
+      for (std::uint32_t c = 0; c < node.child_count; ++c)
+        h_max = std::max(h_max, compute_h_max(static_cast<std::uint32_t>(node.first_child) + c, h));
+    }
+    nodes_[index].h_max = h_max;
+    return h_max;
+  }
+
+  // Squared distance from a point to a node's box, over the nearest periodic image.
+  double box_distance2(const Node& node, const Vec<D>& p) const {
+    double d2 = 0.0;
+    for (int i = 0; i < D; ++i) {
+      double gap = std::max({0.0, node.lo[i] - p[i], p[i] - node.hi[i]});
+      if (box_.periodic[i]) {
+        const double L = box_.length[i];
+        gap = std::min({gap, std::max({0.0, node.lo[i] - (p[i] + L), (p[i] + L) - node.hi[i]}),
+                        std::max({0.0, node.lo[i] - (p[i] - L), (p[i] - L) - node.hi[i]})});
+      }
+      d2 += gap * gap;
+    }
+    return d2;
+  }
+
+  Box<D> box_;
+  std::vector<Node> nodes_;
+};
+
+}  // namespace kilonova
