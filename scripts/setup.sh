@@ -28,8 +28,13 @@ if [[ ! -x .venv/bin/python ]]; then
 fi
 if [[ ! -f $stamp || python/pyproject.toml -nt $stamp ]]; then
   echo "setup: installing Python packages: ${python_packages[*]}"
-  .venv/bin/python -m pip install -q --upgrade pip
-  .venv/bin/python -m pip install -q "${python_packages[@]}"
-  .venv/bin/python -m pip install -q -e python
+  log=.venv/setup.log
+  if ! { .venv/bin/python -m pip install --upgrade pip &&
+         .venv/bin/python -m pip install "${python_packages[@]}" &&
+         .venv/bin/python -m pip install -e python; } >"$log" 2>&1; then
+    tail -n 20 "$log"
+    echo "setup: installing Python packages failed; full log in $log" >&2
+    exit 1
+  fi
   touch "$stamp"
 fi

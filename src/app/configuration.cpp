@@ -1,6 +1,9 @@
 #include "app/configuration.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
 
 #include "boundary/boundary.hpp"
 #include "core/error.hpp"
@@ -19,11 +22,18 @@ ParameterSchema build_schema(const RawParameters& raw) {
 
   // The problem's own keys depend on its type, so check the type first.
   const auto type = raw.scalar("Problem", "type");
-  if (type) {
-    const auto& names = problem_names();
-    if (std::find(names.begin(), names.end(), *type) != names.end())
-      declare_problem_parameters(*type, schema);
+  const auto& names = problem_names();
+  if (!type)
+    throw InputError(fmt::format("{}: Problem:type: missing required key; allowed: {}",
+                                 raw.file(), fmt::join(names, ", ")));
+  if (std::find(names.begin(), names.end(), *type) == names.end()) {
+    const auto near = nearest_word(*type, names);
+    throw InputError(fmt::format("{}: Problem:type: unknown value '{}'{}; allowed: {}",
+                                 raw.sections.at("Problem").at("type").origin, *type,
+                                 near ? fmt::format(" (did you mean '{}'?)", *near) : "",
+                                 fmt::join(names, ", ")));
   }
+  declare_problem_parameters(*type, schema);
   declare_sph_parameters(schema);
   declare_eos_parameters(schema);
   declare_boundary_parameters(schema);

@@ -14,8 +14,8 @@ void declare_boundary_parameters(ParameterSchema& schema) {
                             std::string("boundary on the ") + axis + " faces",
                             {"periodic", "frozen", "open"}));
   schema.add(at_least(real_param("Boundary", "frozen_width", 0.0,
-                                 "width of frozen layers; 0 = twice the kernel reach of the "
-                                 "widest initial particle"),
+                                 "width of frozen layers; 0 = per particle, 1.1 times its "
+                                 "initial kernel reach (support * h)"),
                       0.0));
 }
 

@@ -19,7 +19,7 @@ enum class BoundaryKind { Periodic, Frozen, Open };
 struct BoundaryConfig {
   std::array<BoundaryKind, 3> axis{BoundaryKind::Periodic, BoundaryKind::Periodic,
                                    BoundaryKind::Periodic};
-  double frozen_width = 0.0;  // 0: twice the kernel reach of the widest initial particle
+  double frozen_width = 0.0;  // 0: per particle, 1.1 times its initial kernel reach
 };
 
 void declare_boundary_parameters(ParameterSchema& schema);
@@ -33,25 +33,21 @@ Box<D> make_box(const Vec<D>& length, const BoundaryConfig& config) {
   return box;
 }
 
-// Width of the frozen layers: the configured one, or by default twice the
-// kernel reach of the particle with the largest initial smoothing length.
-template <int D>
-double frozen_layer_width(const Particles<D>& p, const BoundaryConfig& config,
-                          double kernel_support) {
-  if (config.frozen_width > 0.0) return config.frozen_width;
-  const double h_max = p.size() ? *std::max_element(p.h.begin(), p.h.end()) : 0.0;
-  return 2.0 * kernel_support * h_max;
-}
-
-// Marks the particles within `width` of a frozen face as frozen.
+// Marks the particles near a frozen face as frozen: those within the
+// configured width, or by default those whose own kernel (1.1 times its reach
+// at the initial h) crosses the face, so every active particle starts with
+// its whole kernel inside the gas.
 template <int D>
 void mark_frozen_layers(Particles<D>& p, const Box<D>& box, const BoundaryConfig& config,
-                        double width) {
-  for (std::size_t a = 0; a < p.size(); ++a)
+                        double kernel_support) {
+  for (std::size_t a = 0; a < p.size(); ++a) {
+    const double width =
+        config.frozen_width > 0.0 ? config.frozen_width : 1.1 * kernel_support * p.h[a];
     for (int i = 0; i < D; ++i)
       if (config.axis[i] == BoundaryKind::Frozen &&
           (p.x[a][i] < width || p.x[a][i] > box.length[i] - width))
         p.frozen[a] = 1;
+  }
 }
 
 }  // namespace kilonova

@@ -77,10 +77,10 @@ std::string kind_name(ParamKind kind) {
 }
 
 // Checks one scalar against the spec; returns the canonical text or throws.
-std::string check_scalar(const std::string& file, const ParamSpec& spec, const std::string& text,
+std::string check_scalar(const std::string& origin, const ParamSpec& spec, const std::string& text,
                          ParamKind kind) {
   auto fail = [&](const std::string& why) -> std::string {
-    throw InputError(fmt::format("{}: {}: {}", file, full_key(spec.section, spec.key), why));
+    throw InputError(fmt::format("{}: {}: {}", origin, full_key(spec.section, spec.key), why));
   };
   switch (kind) {
     case ParamKind::Real:
@@ -280,6 +280,7 @@ RawParameters RawParameters::load(const std::string& file,
       const std::string key = entry.first.Scalar();
       try {
         keys[key] = value_of(entry.second);
+        keys[key].origin = file;
       } catch (const std::invalid_argument& e) {
         throw InputError(fmt::format("{}: {}: {}", file, full_key(name, key), e.what()));
       }
@@ -295,7 +296,9 @@ RawParameters RawParameters::load(const std::string& file,
     const std::string name = item.substr(0, colon);
     const std::string key = item.substr(colon + 1, equals - colon - 1);
     try {
-      raw.sections[name][key] = value_of(YAML::Load(item.substr(equals + 1)));
+      auto& value = raw.sections[name][key];
+      value = value_of(YAML::Load(item.substr(equals + 1)));
+      value.origin = "-P " + item;
     } catch (const std::exception& e) {
       throw InputError(fmt::format("-P {}: {}: {}", item, full_key(name, key), e.what()));
     }
@@ -324,7 +327,8 @@ Parameters Parameters::validate(const RawParameters& raw, const ParameterSchema&
   for (const auto& [section, keys] : raw.sections) {
     if (!schema.has_section(section)) {
       auto near = nearest_word(section, section_names);
-      throw InputError(fmt::format("{}: {}: unknown section{}; allowed: {}", file, section,
+      const std::string& origin = keys.empty() ? file : keys.begin()->second.origin;
+      throw InputError(fmt::format("{}: {}: unknown section{}; allowed: {}", origin, section,
                                    near ? fmt::format(" (did you mean '{}'?)", *near) : "",
                                    join(section_names, ", ")));
     }
@@ -335,7 +339,7 @@ Parameters Parameters::validate(const RawParameters& raw, const ParameterSchema&
         if (spec.section == section) section_keys.push_back(spec.key);
       auto near = nearest_word(key, section_keys);
       if (!near) near = nearest_word(full_key(section, key), all_keys);
-      throw InputError(fmt::format("{}: {}: unknown key{}; keys of {}: {}", file,
+      throw InputError(fmt::format("{}: {}: unknown key{}; keys of {}: {}", value.origin,
                                    full_key(section, key),
                                    near ? fmt::format(" (did you mean '{}'?)", *near) : "",
                                    section, join(section_keys, ", ")));
@@ -362,6 +366,7 @@ Parameters Parameters::validate(const RawParameters& raw, const ParameterSchema&
       value = *given;
     } else if (spec.default_value) {
       value = value_of(YAML::Load(*spec.default_value));
+      value.origin = "default";
     } else {
       throw InputError(fmt::format("{}: {}: missing required key ({}: {})", file,
                                    full_key(spec.section, spec.key), kind_name(spec.kind),
@@ -373,17 +378,19 @@ Parameters Parameters::validate(const RawParameters& raw, const ParameterSchema&
       const std::vector<std::string> items =
           value.is_sequence ? value.items : std::vector<std::string>{value.text};
       std::vector<std::string> checked;
-      for (const auto& item : items) checked.push_back(check_scalar(file, spec, item, spec.kind));
+      for (const auto& item : items)
+        checked.push_back(check_scalar(value.origin, spec, item, spec.kind));
       canonical = fmt::format("[{}]", join(checked, ", "));
     } else {
       if (value.is_sequence)
-        throw InputError(fmt::format("{}: {}: expected {}, got a list", file,
+        throw InputError(fmt::format("{}: {}: expected {}, got a list", value.origin,
                                      full_key(spec.section, spec.key), kind_name(spec.kind)));
-      canonical = check_scalar(file, spec, value.text, spec.kind);
+      canonical = check_scalar(value.origin, spec, value.text, spec.kind);
     }
     const std::string name = full_key(spec.section, spec.key);
     params.ordered_.emplace_back(name, canonical);
     params.values_[name] = canonical;
+    params.origins_[name] = value.origin == "default" ? file : value.origin;
   }
   return params;
 }
@@ -420,7 +427,9 @@ std::vector<double> Parameters::reals(std::string_view section, std::string_view
 
 void Parameters::fail(std::string_view section, std::string_view key,
                       std::string_view message) const {
-  throw InputError(fmt::format("{}: {}: {}", file_, full_key(section, key), message));
+  const auto origin = origins_.find(full_key(section, key));
+  throw InputError(fmt::format("{}: {}: {}", origin == origins_.end() ? file_ : origin->second,
+                               full_key(section, key), message));
 }
 
 std::vector<std::pair<std::string, std::string>> Parameters::flattened() const { return ordered_; }

@@ -73,6 +73,7 @@ class RawParameters {
     std::string text;
     std::vector<std::string> items;  // for sequences
     bool is_sequence = false;
+    std::string origin;  // where it was given: the file, or "-P Section:key=value"
   };
   std::map<std::string, std::map<std::string, Value>> sections;
 
@@ -107,6 +108,7 @@ class Parameters {
   std::string file_;
   std::vector<std::pair<std::string, std::string>> ordered_;  // "Section:key" -> text
   std::map<std::string, std::string, std::less<>> values_;
+  std::map<std::string, std::string, std::less<>> origins_;  // file, -P option or "default"
 };
 
 }  // namespace kilonova

@@ -77,7 +77,7 @@ class Simulation {
       for (int i = 0; i < D; ++i)
         if (!(p_.x[a][i] >= 0.0 && p_.x[a][i] < box_.length[i]))
           throw std::logic_error("initial conditions put a particle outside the box");
-    mark_frozen_layers(p_, box_, boundary_, frozen_layer_width(p_, boundary_, Kernel::support));
+    mark_frozen_layers(p_, box_, boundary_, Kernel::support);
     t_ = time_.start_time;
     rebuild_tree();
     evaluate(p_.v, p_.u);
@@ -110,8 +110,14 @@ class Simulation {
       } else if (dt > 0.5 * remaining) {
         dt = 0.5 * remaining;  // two equal steps rather than one long and one tiny
       }
-      if (!(dt > 0.0) || !std::isfinite(dt))
-        throw std::runtime_error(fmt::format("time step {} at t = {}", dt, t_));
+      // A collapsing step means particles have interpenetrated or the setup is
+      // under-resolved; stop with a message rather than creep on for ever.
+      const double dt_floor = 1e-10 * (time_.end_time - time_.start_time);
+      if (!(dt > dt_floor) && !lands)
+        throw std::runtime_error(fmt::format(
+            "time step collapsed to {:.3e} at t = {} (step {}); the run is under-resolved or "
+            "particles interpenetrate",
+            dt, t_, step_));
       kick_drift_kick(dt);
       t_ = lands ? target : t_ + dt;
       ++step_;

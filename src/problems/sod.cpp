@@ -78,7 +78,8 @@ InitialConditions<D> make_sod(const Parameters& params, const EquationOfState& e
   const long nt_right = D > 1 ? layers(width, st_left * spacing_ratio) : 1;
   const double st_right = width / static_cast<double>(nt_right);
   const double sx_right = mass / (right.rho * std::pow(st_right, D - 1));
-  const long nx_right = std::lround((x_max - interface) / sx_right);
+  // Whole layers only: the last one must stay inside the box.
+  const long nx_right = static_cast<long>(std::floor((x_max - interface) / sx_right * (1 + 1e-12)));
   if (nx_right < 1)
     params.fail("Problem", "resolution", "gives no particle in the right state");
 

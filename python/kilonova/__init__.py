@@ -1,0 +1,43 @@
+"""kilonova: analysis tools for the kilonova SPH code.
+
+The package reads the engine's HDF5 snapshots, provides exact reference
+solutions (the Riemann problem) and the L1 error norm, and compares runs
+against those solutions (``python -m kilonova.analysis``).
+"""
+
+from .errors import (
+    KilonovaError,
+    ParameterError,
+    SnapshotError,
+    UnknownProblemError,
+    VacuumError,
+)
+from .norms import l1_error
+from .riemann import ExactRiemannSolver, GasState
+from .snapshot import (
+    Snapshot,
+    find_snapshot,
+    list_snapshots,
+    read_conserved_log,
+    read_snapshot,
+    snapshot_number,
+)
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "ExactRiemannSolver",
+    "GasState",
+    "KilonovaError",
+    "ParameterError",
+    "Snapshot",
+    "SnapshotError",
+    "UnknownProblemError",
+    "VacuumError",
+    "find_snapshot",
+    "l1_error",
+    "list_snapshots",
+    "read_conserved_log",
+    "read_snapshot",
+    "snapshot_number",
+]

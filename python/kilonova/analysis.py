@@ -1,0 +1,124 @@
+"""Command line: compare a kilonova run with the exact solution of its problem.
+
+    python -m kilonova.analysis compare DIR [--snapshot N] [--plot FILE.png] [--json]
+    python -m kilonova.analysis plot DIR [--snapshot N] --output FILE.png
+
+DIR is a run's output directory; the last snapshot is used unless --snapshot
+picks one by number.  --xmin/--xmax override the comparison region.  Bad
+input is reported as one line on stderr and exit status 2, so scripts and
+the validation tests can tell it from a crash.
+"""
+
+import argparse
+import json
+import math
+import sys
+from typing import List, Optional
+
+from .comparison import Comparison, compare_snapshot
+from .errors import KilonovaError
+from .plotting import plot_comparison
+from .snapshot import find_snapshot, read_snapshot
+
+PROGRAM = "kilonova.analysis"
+EXIT_BAD_INPUT = 2
+
+
+def _load_comparison(arguments: argparse.Namespace) -> Comparison:
+    path = find_snapshot(arguments.directory, arguments.snapshot)
+    return compare_snapshot(read_snapshot(path), arguments.xmin, arguments.xmax)
+
+
+def _json_number(value: float) -> Optional[float]:
+    """JSON has no infinity or NaN: those become null."""
+    return value if math.isfinite(value) else None
+
+
+def comparison_summary(comparison: Comparison) -> dict:
+    """The machine-readable result that ``compare --json`` prints."""
+    return {
+        "snapshot": str(comparison.snapshot_path),
+        "time": comparison.time,
+        "n_particles": comparison.n_compared,
+        "l1": {name: _json_number(value) for name, value in comparison.l1.items()},
+    }
+
+
+def format_table(comparison: Comparison) -> str:
+    """The human-readable result that ``compare`` prints."""
+    lower, upper = comparison.region
+    axis = comparison.coordinate_label
+    lines = [
+        f"snapshot:  {comparison.snapshot_path}",
+        f"problem:   {comparison.problem_type}",
+        f"time:      {comparison.time:.6g}",
+        f"particles: {comparison.n_compared} with {lower:g} < {axis} < {upper:g}",
+        "",
+        f"{'quantity':<18}{'L1':>12}",
+    ]
+    lines += [f"{name:<18}{value:>12.4e}" for name, value in comparison.l1.items()]
+    return "\n".join(lines)
+
+
+def run_compare(arguments: argparse.Namespace) -> int:
+    comparison = _load_comparison(arguments)
+    if arguments.plot:
+        plot_comparison(comparison, arguments.plot)
+    if arguments.json:
+        print(json.dumps(comparison_summary(comparison)))
+    else:
+        print(format_table(comparison))
+        if arguments.plot:
+            print(f"plot:      {arguments.plot}")
+    return 0
+
+
+def run_plot(arguments: argparse.Namespace) -> int:
+    output = plot_comparison(_load_comparison(arguments), arguments.output)
+    print(f"wrote {output}")
+    return 0
+
+
+def _add_common_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("directory", metavar="DIR", help="the run's output directory")
+    parser.add_argument(
+        "--snapshot", type=int, metavar="N", help="snapshot number (default: the last)"
+    )
+    parser.add_argument(
+        "--xmin", type=float, help="lower bound of the comparison region (default: Problem:x_min)"
+    )
+    parser.add_argument(
+        "--xmax", type=float, help="upper bound of the comparison region (default: Problem:x_max)"
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog=PROGRAM, description="Compare a kilonova run with its exact solution."
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    compare = commands.add_parser("compare", help="print L1 errors against the exact solution")
+    _add_common_arguments(compare)
+    compare.add_argument("--plot", metavar="FILE.png", help="also write a profile plot")
+    compare.add_argument("--json", action="store_true", help="print one JSON object")
+    compare.set_defaults(handler=run_compare)
+
+    plot = commands.add_parser("plot", help="write a profile plot with the exact solution")
+    _add_common_arguments(plot)
+    plot.add_argument("--output", required=True, metavar="FILE.png", help="the PNG to write")
+    plot.set_defaults(handler=run_plot)
+    return parser
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    arguments = build_parser().parse_args(argv)
+    try:
+        return arguments.handler(arguments)
+    except KilonovaError as error:
+        print(f"{PROGRAM}: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

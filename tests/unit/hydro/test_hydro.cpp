@@ -1,0 +1,143 @@
+// Density/h solve and SPH forces: brute-force sums, exact conservation of
+// momentum and energy by the pair forces, and the viscosity switch.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "eos/ideal_gas.hpp"
+#include "hydro/density.hpp"
+#include "hydro/forces.hpp"
+#include "problems/lattice.hpp"
+
+namespace kilonova {
+namespace {
+
+template <int D>
+struct Gas {
+  Particles<D> p;
+  Box<D> box;
+  Octree<D> tree;
+  std::vector<std::uint64_t> keys;
+};
+
+// A periodic lattice with random displacements, velocities and energies.
+template <int D>
+Gas<D> jittered_gas(long per_axis, double jitter, unsigned seed) {
+  Gas<D> g;
+  std::array<long, D> count;
+  Vec<D> lo, spacing;
+  for (int i = 0; i < D; ++i)
+    count[i] = per_axis, spacing[i] = 1.0 / per_axis, g.box.length[i] = 1.0, g.box.periodic[i] = true;
+  auto x = cubic_lattice<D>(lo, spacing, count);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  g.p.resize(x.size());
+  const double mass = 1.0 / static_cast<double>(x.size());
+  for (std::size_t a = 0; a < x.size(); ++a) {
+    for (int i = 0; i < D; ++i) {
+      x[a][i] += jitter * spacing[i] * u(rng);
+      g.p.v[a][i] = 0.3 * u(rng);
+    }
+    g.p.x[a] = g.box.wrap(x[a]);
+    g.p.m[a] = mass * (1.0 + 0.2 * u(rng));
+    g.p.u[a] = 1.0 + 0.5 * u(rng);
+    g.p.h[a] = 1.2 / per_axis;
+    g.p.id[a] = a + 1;
+  }
+  const auto order = Octree<D>::morton_order(g.p.x, g.keys);
+  g.p.permute(order);
+  g.tree.build(g.p.x, g.keys, g.box);
+  return g;
+}
+
+template <int D>
+void check_density_solve() {
+  Gas<D> g = jittered_gas<D>(D == 1 ? 64 : (D == 2 ? 24 : 10), 0.3, 3);
+  SphConfig config;
+  config.h_tolerance = 1e-10;
+  compute_density<CubicSplineM4, D>(g.p, g.tree, config);
+  for (std::size_t a = 0; a < g.p.size(); ++a) {
+    double rho = 0.0;  // brute force over every particle and its nearest image
+    for (std::size_t b = 0; b < g.p.size(); ++b)
+      rho += g.p.m[b] *
+             kernel_value<CubicSplineM4, D>(norm(g.box.separation(g.p.x[a], g.p.x[b])), g.p.h[a]);
+    EXPECT_NEAR(g.p.rho[a], rho, 1e-12 * rho);
+    const double rho_from_h = g.p.m[a] * std::pow(config.eta / g.p.h[a], D);
+    EXPECT_NEAR(rho, rho_from_h, 1e-8 * rho) << "h and rho inconsistent, D=" << D;
+  }
+}
+
+TEST(Density, SolvesHConsistentlyWithBruteForceSums) {
+  check_density_solve<1>();
+  check_density_solve<2>();
+  check_density_solve<3>();
+}
+
+TEST(Density, UniformLatticeGivesTheLatticeDensity) {
+  Gas<3> g = jittered_gas<3>(12, 0.0, 1);
+  for (auto& m : g.p.m) m = 1.0 / (12.0 * 12.0 * 12.0);
+  SphConfig config;
+  compute_density<CubicSplineM4, 3>(g.p, g.tree, config);
+  for (double rho : g.p.rho) EXPECT_NEAR(rho, 1.0, 0.01);
+}
+
+TEST(Density, ReportsWhenTheRootLiesBeyondTheCandidates) {
+  // A lone particle: f(h) < 0 for every h, so the caller must widen the search.
+  const double r[1] = {0.0}, m[1] = {1.0};
+  auto s = solve_smoothing_length<CubicSplineM4, 3>(1.0, 1.2, 0.1, r, m, 1, 0.4, 1e-8, 50);
+  EXPECT_TRUE(s.radius_too_small);
+  EXPECT_FALSE(s.converged);
+}
+
+template <int D>
+void check_conservation() {
+  Gas<D> g = jittered_gas<D>(D == 1 ? 64 : (D == 2 ? 20 : 9), 0.25, 11);
+  SphConfig config;
+  compute_density<CubicSplineM4, D>(g.p, g.tree, config);
+  g.tree.update_h_max(g.p.h);
+  IdealGas eos(5.0 / 3.0);
+  eos.pressure_and_sound_speed(g.p.rho, g.p.u, g.p.P, g.p.cs);
+  compute_forces<CubicSplineM4, D>(g.p, g.p.v, g.tree, config);
+  Vec<D> force{};
+  double power = 0.0, scale = 0.0;
+  for (std::size_t a = 0; a < g.p.size(); ++a) {
+    force += g.p.a[a] * g.p.m[a];
+    power += g.p.m[a] * (dot(g.p.v[a], g.p.a[a]) + g.p.du[a]);
+    scale += g.p.m[a] * (norm(g.p.a[a]) * norm(g.p.v[a]) + std::abs(g.p.du[a]));
+  }
+  for (int i = 0; i < D; ++i) EXPECT_NEAR(force[i], 0.0, 1e-13 * scale) << "D=" << D;
+  EXPECT_NEAR(power, 0.0, 1e-13 * scale) << "d(E_kin + E_int)/dt, D=" << D;
+}
+
+TEST(Forces, ConserveMomentumAndEnergyExactly) {
+  check_conservation<1>();
+  check_conservation<2>();
+  check_conservation<3>();
+}
+
+TEST(Forces, ViscosityActsOnlyOnApproachingPairs) {
+  EXPECT_EQ(monaghan_viscosity(+0.1, 1.0, 0.5, 1.0, 1.0, 1.0, 2.0, 0.01), 0.0);
+  // mu = h vr / (r^2 + eps h^2) = 0.5 * -0.2 / (0.04 + 0.0025)
+  const double mu = 0.5 * -0.2 / (0.04 + 0.01 * 0.25);
+  EXPECT_DOUBLE_EQ(monaghan_viscosity(-0.2, 0.04, 0.5, 1.5, 2.0, 1.0, 2.0, 0.01),
+                   (-1.0 * 1.5 * mu + 2.0 * mu * mu) / 2.0);
+  EXPECT_GT(monaghan_viscosity(-0.2, 0.04, 0.5, 1.5, 2.0, 1.0, 2.0, 0.01), 0.0);
+}
+
+TEST(Forces, UniformStateHasNoPressureForce) {
+  Gas<2> g = jittered_gas<2>(24, 0.0, 5);
+  for (std::size_t a = 0; a < g.p.size(); ++a) g.p.m[a] = 1.0 / 576.0, g.p.u[a] = 1.0, g.p.v[a] = {};
+  SphConfig config;
+  compute_density<CubicSplineM4, 2>(g.p, g.tree, config);
+  g.tree.update_h_max(g.p.h);
+  IdealGas eos(1.4);
+  eos.pressure_and_sound_speed(g.p.rho, g.p.u, g.p.P, g.p.cs);
+  compute_forces<CubicSplineM4, 2>(g.p, g.p.v, g.tree, config);
+  for (std::size_t a = 0; a < g.p.size(); ++a) {
+    EXPECT_LT(norm(g.p.a[a]), 1e-10);
+    EXPECT_NEAR(g.p.du[a], 0.0, 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace kilonova
