@@ -6,7 +6,7 @@ PYTHON := .venv/bin/python
 PROBLEM ?= problems/sod.yaml
 RUN_DIR ?= out/sod
 
-.PHONY: setup build run test unit-test validation-test format clean
+.PHONY: setup build run test unit-test validation-test validation-report format clean
 
 setup:
 	@bash scripts/setup.sh
@@ -34,3 +34,6 @@ format:
 
 clean:
 	rm -rf $(BUILD_DIR)
+
+validation-report: build
+	$(PYTHON) scripts/validation_report.py

@@ -1,0 +1,141 @@
+#!/usr/bin/env python3
+"""Regenerates docs/validation.md: runs the validation problems with the
+engine in build/bin, compares each against its exact solution and writes the
+table and the profile plots (docs/figures/). Usage:
+
+    .venv/bin/python scripts/validation_report.py [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from kilonova.comparison import compare_snapshot
+from kilonova.plotting import plot_comparison
+from kilonova.snapshot import find_snapshot, read_snapshot
+
+ROOT = Path(__file__).resolve().parents[1]
+ENGINE = ROOT / "build" / "bin" / "kilonova"
+FIGURES = ROOT / "docs" / "figures"
+
+
+def run(problem: str, directory: Path, overrides: list[str]) -> float:
+    arguments = [str(ENGINE), "run", str(ROOT / "problems" / f"{problem}.yaml"), "-P",
+                 f"Output:directory={directory}", "--quiet"]
+    for item in overrides:
+        arguments += ["-P", item]
+    start = time.perf_counter()
+    subprocess.run(arguments, check=True)
+    return time.perf_counter() - start
+
+
+def sod_cases(quick: bool):
+    resolutions = (200, 400) if quick else (200, 400, 800)
+    for n in resolutions:
+        yield "sod", f"1D, M4, {n}/unit length", [f"Problem:resolution={n}"], n == 800
+    if not quick:
+        for kernel in ("M6", "WendlandC2", "WendlandC4", "WendlandC6"):
+            yield "sod", f"1D, {kernel}, 800/unit length", [f"SPH:kernel={kernel}",
+                                                             "SPH:eta=0"], False
+    yield "sod2d", "2D, M4, eta 1.2, 200/unit length, width 0.1", [], True
+    yield "sod3d", "3D, M4, eta 1.5, 100/unit length, width 0.14", [], True
+    if not quick:  # the lattice-anisotropy floor that sod3d.yaml's eta = 1.5 avoids
+        yield "sod3d", "3D, M4, eta 1.2, 100/unit length, width 0.14", ["SPH:eta=1.2"], False
+
+
+def conservation_cases():
+    yield "1D periodic tube, 800/unit length", ["Boundary:x=periodic"]
+    yield "2D periodic box, 200/unit length", ["Boundary:x=periodic", "Problem:dimension=2",
+                                              "Problem:resolution=200"]
+
+
+def conservation_errors(directory: Path) -> tuple[float, float]:
+    """Largest relative total-energy drift, and largest |momentum| over sum m|v|."""
+    import numpy as np
+
+    from kilonova.snapshot import list_snapshots, read_conserved_log
+
+    log = read_conserved_log(directory)
+    energy = log["total_energy"]
+    scale = max(np.sum(s.masses * np.linalg.norm(s.velocities, axis=1))
+                for s in map(read_snapshot, list_snapshots(directory)))
+    momentum = np.sqrt(log["momentum_x"] ** 2 + log["momentum_y"] ** 2 + log["momentum_z"] ** 2)
+    return float(np.max(np.abs(energy - energy[0])) / energy[0]), float(momentum.max() / scale)
+
+
+def machine_description() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.machine()
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer, smaller runs")
+    parser.add_argument("--output", type=Path, default=ROOT / "docs" / "validation.md")
+    args = parser.parse_args()
+    FIGURES.mkdir(parents=True, exist_ok=True)
+
+    rows = []
+    with tempfile.TemporaryDirectory() as scratch:
+        for index, (problem, label, overrides, plot) in enumerate(sod_cases(args.quick)):
+            directory = Path(scratch) / f"run{index}"
+            seconds = run(problem, directory, overrides)
+            comparison = compare_snapshot(read_snapshot(find_snapshot(directory)))
+            figure = None
+            if plot:
+                figure = FIGURES / f"{problem}_{index}.png"
+                plot_comparison(comparison, figure)
+            rows.append((label, comparison, seconds, figure))
+            print(f"{label}: L1(rho) = {comparison.l1['density']:.5f}", file=sys.stderr)
+        conservation = []
+        for index, (label, overrides) in enumerate(conservation_cases()):
+            directory = Path(scratch) / f"periodic{index}"
+            run("sod", directory, overrides + ["Output:times=[0.05, 0.1, 0.15]"])
+            conservation.append((label, *conservation_errors(directory)))
+
+    lines = [
+        "# Validation",
+        "",
+        "Regenerate with `make validation-report` (runs `scripts/validation_report.py`).",
+        f"Machine: {machine_description()}; wall times with the default OpenMP threads.",
+        "",
+        "## Sod shock tube (γ = 1.4, t = 0.2, exact solution: Toro ch. 4)",
+        "",
+        "L1 = Σ|f − f_exact| / (N max|f_exact|) over the evolved particles with 0 < x < 1 "
+        "(frozen boundary particles excluded). α = 1, β = 2, CFL 0.3.",
+        "",
+        "| run | N compared | L1(ρ) | L1(v) | L1(P) | L1(u) | wall (s) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for label, c, seconds, _ in rows:
+        l1 = c.l1
+        lines.append(f"| {label} | {c.n_compared} | {l1['density']:.5f} | {l1['velocity']:.5f} | "
+                     f"{l1['pressure']:.5f} | {l1['internal_energy']:.5f} | {seconds:.1f} |")
+    lines += ["", "Targets for the 1D run at 800/unit length: L1(ρ) ≤ 0.0045, L1(P) ≤ 0.005, "
+              "L1(v) ≤ 0.011; 2D and 3D: L1(ρ) ≤ 0.02.", "",
+              "## Conservation on periodic domains (Sod states, both interfaces evolve)", "",
+              "| run | max relative energy drift | max ‖Σ m v‖ / Σ m‖v‖ |", "|---|---|---|"]
+    for label, energy, momentum in conservation:
+        lines.append(f"| {label} | {energy:.2e} | {momentum:.2e} |")
+    lines += ["", "Targets: energy 1e-4, momentum 1e-12.", ""]
+    for label, _, _, figure in rows:
+        if figure:
+            lines += [f"### {label}", "", f"![{label}](figures/{figure.name})", ""]
+    args.output.write_text("\n".join(lines))
+    print(f"wrote {args.output}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

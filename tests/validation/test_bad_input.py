@@ -1,0 +1,92 @@
+"""Bad input: exit code 2, one line naming the file (or option), the key and
+what is allowed, and nothing written under the final snapshot names."""
+
+import pytest
+
+from conftest import PROBLEMS, run_engine
+
+SOD = PROBLEMS / "sod.yaml"
+
+
+def write(tmp_path, text):
+    path = tmp_path / "input.yaml"
+    path.write_text(text)
+    return path
+
+
+CASES = {
+    "missing file": (lambda t: ["run", t / "no_such.yaml"], ["no_such.yaml", "cannot open"]),
+    "malformed yaml": (
+        lambda t: ["run", write(t, "Problem:\n  type: sod\n  resolution: [1, 2\n")],
+        ["input.yaml", "line", "malformed YAML"]),
+    "unknown key": (lambda t: ["run", SOD, "-P", "SPH:kernal=M4"],
+                    ["SPH:kernal", "did you mean 'kernel'"]),
+    "unknown key in file": (
+        lambda t: ["run", write(t, SOD.read_text().replace("alpha:", "alpah:"))],
+        ["input.yaml", "SPH:alpah", "did you mean 'alpha'"]),
+    "unknown section": (lambda t: ["run", SOD, "-P", "Probelm:type=sod"],
+                        ["Probelm", "did you mean 'Problem'"]),
+    "wrong type": (lambda t: ["run", SOD, "-P", "EOS:gamma=abc"],
+                   ["EOS:gamma", "expected a real number"]),
+    "wrong integer": (lambda t: ["run", SOD, "-P", "Problem:dimension=2.5"],
+                      ["Problem:dimension", "expected an integer"]),
+    "non-positive resolution": (lambda t: ["run", SOD, "-P", "Problem:resolution=0"],
+                                ["Problem:resolution", "must be > 0"]),
+    "negative resolution": (lambda t: ["run", SOD, "-P", "Problem:resolution=-800"],
+                            ["Problem:resolution", "must be > 0"]),
+    "gamma at most one": (lambda t: ["run", SOD, "-P", "EOS:gamma=1"],
+                          ["EOS:gamma", "must be > 1"]),
+    "negative end time": (lambda t: ["run", SOD, "-P", "TimeIntegration:end_time=-0.2"],
+                          ["TimeIntegration:end_time", "greater than start_time"]),
+    "reversed time span": (lambda t: ["run", SOD, "-P", "TimeIntegration:start_time=0.5"],
+                           ["TimeIntegration:end_time", "greater than start_time = 0.5"]),
+    "negative start time": (lambda t: ["run", SOD, "-P", "TimeIntegration:start_time=-1"],
+                            ["TimeIntegration:start_time", ">= 0"]),
+    "unknown kernel": (lambda t: ["run", SOD, "-P", "SPH:kernel=M5"],
+                       ["SPH:kernel", "M5", "allowed: M4, M6, WendlandC2"]),
+    "unknown problem": (lambda t: ["run", SOD, "-P", "Problem:type=sodd"],
+                        ["Problem:type", "did you mean 'sod'"]),
+    "missing problem type": (lambda t: ["run", write(t, "SPH:\n  kernel: M4\n")],
+                             ["input.yaml", "Problem:type", "missing"]),
+    "output time outside the run": (lambda t: ["run", SOD, "-P", "Output:times=[0.5]"],
+                                    ["Output:times", "(0, 0.2]"]),
+    "box too thin for the kernel": (
+        lambda t: ["run", PROBLEMS / "sod3d.yaml", "-P", "Problem:transverse_width=0.05"],
+        ["sod3d.yaml", "half the periodic box"]),
+    "unknown option": (lambda t: ["run", SOD, "--frobnicate"], ["--frobnicate"]),
+    "unknown command": (lambda t: ["frobnicate"], ["frobnicate", "allowed: run"]),
+}
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_bad_input_is_one_line_and_exit_code_2(tmp_path, case):
+    make_arguments, expected_words = CASES[case]
+    out = tmp_path / "out"
+    arguments = [str(a) for a in make_arguments(tmp_path)]
+    if arguments[0] == "run" and arguments[1].endswith(".yaml"):
+        arguments += ["-P", f"Output:directory={out}"]
+    result = run_engine(arguments, check=False)
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith("kilonova: error: ")
+    for word in expected_words:
+        assert word in lines[0], f"{word!r} not in {lines[0]!r}"
+    assert not out.exists(), "a run that fails before its first step writes nothing"
+
+
+def test_help_and_version():
+    assert "usage:" in run_engine(["--help"]).stdout
+    assert run_engine(["--version"]).stdout.startswith("kilonova ")
+
+
+def test_a_run_that_fails_midway_leaves_only_complete_files(tmp_path):
+    result = run_engine(["run", SOD, "-P", f"Output:directory={tmp_path}", "-P",
+                         "TimeIntegration:max_steps=50", "--quiet"], check=False)
+    assert result.returncode == 1
+    assert "max_steps = 50" in result.stderr
+    assert sorted(p.name for p in tmp_path.glob("snapshot_*")) == ["snapshot_0000.hdf5"]
+    assert not list(tmp_path.glob("*.tmp"))
+    from kilonova.snapshot import read_snapshot
+
+    assert read_snapshot(tmp_path / "snapshot_0000.hdf5").time == 0.0
