@@ -23,6 +23,10 @@ ParameterSchema build_schema(const RawParameters& raw) {
   // The problem's own keys depend on its type, so check the type first.
   const auto type = raw.scalar("Problem", "type");
   const auto& names = problem_names();
+  if (!type && raw.sections.count("Problem") && raw.sections.at("Problem").count("type"))
+    throw InputError(fmt::format("{}: Problem:type: expected a string, got a list; allowed: {}",
+                                 raw.sections.at("Problem").at("type").origin,
+                                 fmt::join(names, ", ")));
   if (!type)
     throw InputError(fmt::format("{}: Problem:type: missing required key; allowed: {}",
                                  raw.file(), fmt::join(names, ", ")));

@@ -25,7 +25,9 @@ struct Box {
     for (int i = 0; i < D; ++i) {
       if (!periodic[i]) continue;
       x[i] -= length[i] * std::floor(x[i] / length[i]);
-      if (x[i] >= length[i]) x[i] = 0.0;  // guard the rounding of -tiny + L
+      // Rounding guards: -tiny + L can round to L, and x/L can underflow to -0.
+      if (x[i] < 0.0) x[i] += length[i];
+      if (x[i] >= length[i]) x[i] = 0.0;
     }
     return x;
   }

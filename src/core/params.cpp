@@ -28,10 +28,15 @@ std::string full_key(std::string_view section, std::string_view key) {
   return fmt::format("{}:{}", section, key);
 }
 
+// YAML allows a leading '+', from_chars does not.
+const char* skip_plus(const std::string& text) {
+  return text.size() > 1 && text[0] == '+' ? text.data() + 1 : text.data();
+}
+
 std::optional<double> parse_real(const std::string& text) {
   double value = 0.0;
   const char* end = text.data() + text.size();
-  auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  auto [ptr, ec] = std::from_chars(skip_plus(text), end, value);
   if (ec != std::errc() || ptr != end || !std::isfinite(value)) return std::nullopt;
   return value;
 }
@@ -39,7 +44,7 @@ std::optional<double> parse_real(const std::string& text) {
 std::optional<long> parse_integer(const std::string& text) {
   long value = 0;
   const char* end = text.data() + text.size();
-  auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  auto [ptr, ec] = std::from_chars(skip_plus(text), end, value);
   if (ec != std::errc() || ptr != end) return std::nullopt;
   return value;
 }
@@ -230,7 +235,8 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
   for (std::size_t i = 1; i <= a.size(); ++i) {
     current[0] = i;
     for (std::size_t j = 1; j <= b.size(); ++j) {
-      const bool same = std::tolower(a[i - 1]) == std::tolower(b[j - 1]);
+      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
+                        std::tolower(static_cast<unsigned char>(b[j - 1]));
       current[j] = std::min({previous[j] + 1, current[j - 1] + 1, previous[j - 1] + (same ? 0 : 1)});
     }
     std::swap(previous, current);
@@ -241,7 +247,8 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
 std::optional<std::string> nearest_word(std::string_view word,
                                         const std::vector<std::string>& candidates) {
   std::optional<std::string> best;
-  std::size_t best_distance = std::max<std::size_t>(3, word.size() / 2) + 1;
+  // A plausible typo: about one edit per three letters, at least one.
+  std::size_t best_distance = std::max<std::size_t>(1, (word.size() + 2) / 3) + 1;
   for (const auto& candidate : candidates) {
     const std::size_t d = edit_distance(word, candidate);
     if (d < best_distance) {
@@ -391,6 +398,7 @@ Parameters Parameters::validate(const RawParameters& raw, const ParameterSchema&
     params.ordered_.emplace_back(name, canonical);
     params.values_[name] = canonical;
     params.origins_[name] = value.origin == "default" ? file : value.origin;
+    if (spec.kind == ParamKind::RealList) params.list_keys_.insert(name);
   }
   return params;
 }
@@ -446,7 +454,11 @@ std::string Parameters::to_yaml() const {
       out << YAML::Key << section << YAML::Value << YAML::BeginMap;
       current_section = section;
     }
-    out << YAML::Key << name.substr(colon + 1) << YAML::Value << YAML::Load(value);
+    out << YAML::Key << name.substr(colon + 1) << YAML::Value;
+    if (list_keys_.count(name))
+      out << YAML::Flow << YAML::Load(value);
+    else
+      out << value;  // the emitter quotes what needs quoting
   }
   if (!current_section.empty()) out << YAML::EndMap;
   out << YAML::EndMap;

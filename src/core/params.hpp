@@ -5,6 +5,7 @@
 // and what is allowed, and the used parameters can be written out in full.
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -109,6 +110,7 @@ class Parameters {
   std::vector<std::pair<std::string, std::string>> ordered_;  // "Section:key" -> text
   std::map<std::string, std::string, std::less<>> values_;
   std::map<std::string, std::string, std::less<>> origins_;  // file, -P option or "default"
+  std::set<std::string, std::less<>> list_keys_;
 };
 
 }  // namespace kilonova

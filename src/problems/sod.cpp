@@ -22,9 +22,8 @@ void declare_sod_parameters(ParameterSchema& schema) {
         real_param("Problem", side + "_pressure", pressure[s], side + " state pressure"), 0.0));
   }
   schema.add(real_param("Problem", "interface", 0.5, "x position of the initial discontinuity"));
-  schema.add(at_least(real_param("Problem", "x_min", 0.0, "left end of the gas"), 0.0));
   schema.add(greater_than(
-      real_param("Problem", "x_max", 1.0, "right end of the gas and of the box"), 0.0));
+      real_param("Problem", "x_max", 1.0, "length of the tube, which starts at x = 0"), 0.0));
   schema.add(greater_than(
       real_param("Problem", "resolution", 800.0, "particles per unit length in the left state"),
       0.0));
@@ -46,7 +45,8 @@ long layers(double length, double spacing) {
 // x-spacing that gives its density exactly with the same particle mass.
 template <int D>
 InitialConditions<D> make_sod(const Parameters& params, const EquationOfState& eos, double eta) {
-  const double x_min = params.real("Problem", "x_min"), x_max = params.real("Problem", "x_max");
+  const double x_min = 0.0;  // the tube fills the box, whose lower corner is the origin
+  const double x_max = params.real("Problem", "x_max");
   const double interface = params.real("Problem", "interface");
   const double resolution = params.real("Problem", "resolution");
   const double width = params.real("Problem", "transverse_width");
