@@ -28,8 +28,8 @@ ParameterSchema build_schema(const RawParameters& raw) {
                                  raw.sections.at("Problem").at("type").origin,
                                  fmt::join(names, ", ")));
   if (!type)
-    throw InputError(fmt::format("{}: Problem:type: missing required key; allowed: {}",
-                                 raw.file(), fmt::join(names, ", ")));
+    throw InputError(fmt::format("{}: Problem:type: missing required key; allowed: {}", raw.file(),
+                                 fmt::join(names, ", ")));
   if (std::find(names.begin(), names.end(), *type) == names.end()) {
     const auto near = nearest_word(*type, names);
     throw InputError(fmt::format("{}: Problem:type: unknown value '{}'{}; allowed: {}",

@@ -13,7 +13,8 @@
 
 namespace {
 
-constexpr const char* usage = R"(kilonova: smoothed-particle hydrodynamics for compressible astrophysical flows
+constexpr const char* usage =
+    R"(kilonova: smoothed-particle hydrodynamics for compressible astrophysical flows
 
 usage:
   kilonova run FILE.yaml [-P Section:key=value ...] [--quiet]

@@ -16,9 +16,12 @@ void run_in_dimension(const Parameters& params, const RunOptions& options) {
 
 void run_simulation(const Parameters& params, const RunOptions& options) {
   switch (params.integer("Problem", "dimension")) {
-    case 1: return run_in_dimension<1>(params, options);
-    case 2: return run_in_dimension<2>(params, options);
-    case 3: return run_in_dimension<3>(params, options);
+    case 1:
+      return run_in_dimension<1>(params, options);
+    case 2:
+      return run_in_dimension<2>(params, options);
+    case 3:
+      return run_in_dimension<3>(params, options);
   }
 }
 

@@ -55,7 +55,9 @@ std::optional<bool> parse_boolean(const std::string& text) {
   return std::nullopt;
 }
 
-std::string format_number(double x) { return fmt::format("{}", x); }
+std::string format_number(double x) {
+  return fmt::format("{}", x);
+}
 
 std::string range_text(const ParamSpec& spec) {
   std::vector<std::string> parts;
@@ -72,11 +74,16 @@ bool in_range(const ParamSpec& spec, double x) {
 
 std::string kind_name(ParamKind kind) {
   switch (kind) {
-    case ParamKind::Real: return "a real number";
-    case ParamKind::Integer: return "an integer";
-    case ParamKind::Boolean: return "true or false";
-    case ParamKind::String: return "a string";
-    case ParamKind::RealList: return "a list of real numbers";
+    case ParamKind::Real:
+      return "a real number";
+    case ParamKind::Integer:
+      return "an integer";
+    case ParamKind::Boolean:
+      return "true or false";
+    case ParamKind::String:
+      return "a string";
+    case ParamKind::RealList:
+      return "a list of real numbers";
   }
   return "a value";
 }
@@ -157,16 +164,16 @@ ParamSpec make_spec(std::string section, std::string key, ParamKind kind,
 
 ParamSpec real_param(std::string section, std::string key, std::optional<double> default_value,
                      std::string help) {
-  ParamSpec spec = make_spec(std::move(section), std::move(key), ParamKind::Real, std::nullopt,
-                             std::move(help));
+  ParamSpec spec =
+      make_spec(std::move(section), std::move(key), ParamKind::Real, std::nullopt, std::move(help));
   if (default_value) spec.default_value = format_number(*default_value);
   return spec;
 }
 
 ParamSpec integer_param(std::string section, std::string key, std::optional<long> default_value,
                         std::string help) {
-  ParamSpec spec = make_spec(std::move(section), std::move(key), ParamKind::Integer,
-                             std::nullopt, std::move(help));
+  ParamSpec spec = make_spec(std::move(section), std::move(key), ParamKind::Integer, std::nullopt,
+                             std::move(help));
   if (default_value) spec.default_value = std::to_string(*default_value);
   return spec;
 }
@@ -187,8 +194,8 @@ ParamSpec string_param(std::string section, std::string key,
 
 ParamSpec real_list_param(std::string section, std::string key, std::string default_yaml,
                           std::string help) {
-  return make_spec(std::move(section), std::move(key), ParamKind::RealList,
-                   std::move(default_yaml), std::move(help));
+  return make_spec(std::move(section), std::move(key), ParamKind::RealList, std::move(default_yaml),
+                   std::move(help));
 }
 
 ParamSpec&& at_least(ParamSpec&& spec, double min) {
@@ -237,7 +244,8 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
     for (std::size_t j = 1; j <= b.size(); ++j) {
       const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
                         std::tolower(static_cast<unsigned char>(b[j - 1]));
-      current[j] = std::min({previous[j] + 1, current[j - 1] + 1, previous[j - 1] + (same ? 0 : 1)});
+      current[j] =
+          std::min({previous[j] + 1, current[j - 1] + 1, previous[j - 1] + (same ? 0 : 1)});
     }
     std::swap(previous, current);
   }
@@ -348,8 +356,8 @@ Parameters Parameters::validate(const RawParameters& raw, const ParameterSchema&
       if (!near) near = nearest_word(full_key(section, key), all_keys);
       throw InputError(fmt::format("{}: {}: unknown key{}; keys of {}: {}", value.origin,
                                    full_key(section, key),
-                                   near ? fmt::format(" (did you mean '{}'?)", *near) : "",
-                                   section, join(section_keys, ", ")));
+                                   near ? fmt::format(" (did you mean '{}'?)", *near) : "", section,
+                                   join(section_keys, ", ")));
     }
   }
 
@@ -440,7 +448,9 @@ void Parameters::fail(std::string_view section, std::string_view key,
                                full_key(section, key), message));
 }
 
-std::vector<std::pair<std::string, std::string>> Parameters::flattened() const { return ordered_; }
+std::vector<std::pair<std::string, std::string>> Parameters::flattened() const {
+  return ordered_;
+}
 
 std::string Parameters::to_yaml() const {
   YAML::Emitter out;

@@ -11,17 +11,17 @@ namespace kilonova {
 
 template <int D>
 struct Particles {
-  std::vector<Vec<D>> x;      // position
-  std::vector<Vec<D>> v;      // velocity
-  std::vector<Vec<D>> a;      // acceleration
-  std::vector<double> m;      // mass
-  std::vector<double> rho;    // density
-  std::vector<double> u;      // specific internal energy
-  std::vector<double> du;     // du/dt
-  std::vector<double> P;      // pressure
-  std::vector<double> cs;     // sound speed
-  std::vector<double> h;      // smoothing length
-  std::vector<double> vsig;   // maximum signal velocity over neighbours
+  std::vector<Vec<D>> x;     // position
+  std::vector<Vec<D>> v;     // velocity
+  std::vector<Vec<D>> a;     // acceleration
+  std::vector<double> m;     // mass
+  std::vector<double> rho;   // density
+  std::vector<double> u;     // specific internal energy
+  std::vector<double> du;    // du/dt
+  std::vector<double> P;     // pressure
+  std::vector<double> cs;    // sound speed
+  std::vector<double> h;     // smoothing length
+  std::vector<double> vsig;  // maximum signal velocity over neighbours
   std::vector<std::uint64_t> id;
   std::vector<std::uint8_t> frozen;  // 1: boundary particle that keeps its state
 

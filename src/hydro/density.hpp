@@ -89,7 +89,7 @@ SmoothingLengthSolution solve_smoothing_length(double m_a, double eta, double h_
 }
 
 struct DensityStats {
-  long h_iterations = 0;      // summed over particles
+  long h_iterations = 0;  // summed over particles
   int max_h_iterations = 0;
   long neighbour_searches = 0;
 };

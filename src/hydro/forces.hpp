@@ -14,8 +14,8 @@
 namespace kilonova {
 
 // Pi_ab of seed eq. 9; vr = v_ab . r_ab, zero for receding pairs.
-inline double monaghan_viscosity(double vr, double r2, double h_bar, double c_bar,
-                                 double rho_bar, double alpha, double beta, double epsilon) {
+inline double monaghan_viscosity(double vr, double r2, double h_bar, double c_bar, double rho_bar,
+                                 double alpha, double beta, double epsilon) {
   if (vr >= 0.0) return 0.0;
   const double mu = h_bar * vr / (r2 + epsilon * h_bar * h_bar);
   return (-alpha * c_bar * mu + beta * mu * mu) / rho_bar;
@@ -68,27 +68,26 @@ ForceStats compute_forces(Particles<D>& p, const std::vector<Vec<D>>& velocity,
     Vec<D> acc{};
     double du = 0.0, vsig = c_a;
     int neighbours = 0;
-    tree.for_each_neighbour(
-        p.x, p.x[a], Kernel::support * h_a, true, Kernel::support,
-        [&](std::uint32_t b, const Vec<D>& r_ab, double r2) {
-          if (b == a) return;
-          const double h_bar = 0.5 * (h_a + p.h[b]);
-          if (r2 >= Kernel::support * Kernel::support * h_bar * h_bar) return;
-          const double r = std::sqrt(r2);
-          const Vec<D> grad_w = r_ab * (kernel_dr<Kernel, D>(r, h_bar) / r);
-          const Vec<D> v_ab = v_a - velocity[b];
-          const double vr = dot(v_ab, r_ab);
-          const double rho_b = p.rho[b];
-          const double viscosity =
-              monaghan_viscosity(vr, r2, h_bar, 0.5 * (c_a + p.cs[b]), 0.5 * (rho_a + rho_b),
-                                 config.alpha, config.beta, config.epsilon);
-          const PairTerms t =
-              newtonian_pair_terms(p.m[b], P_a_over_rho2, p.P[b] / (rho_b * rho_b), viscosity);
-          acc -= grad_w * t.acceleration_factor;
-          du += t.energy_factor * dot(v_ab, grad_w);
-          vsig = std::max(vsig, signal_velocity(c_a, p.cs[b], vr / r));
-          ++neighbours;
-        });
+    tree.for_each_neighbour(p.x, p.x[a], Kernel::support * h_a, true, Kernel::support,
+                            [&](std::uint32_t b, const Vec<D>& r_ab, double r2) {
+                              if (b == a) return;
+                              const double h_bar = 0.5 * (h_a + p.h[b]);
+                              if (r2 >= Kernel::support * Kernel::support * h_bar * h_bar) return;
+                              const double r = std::sqrt(r2);
+                              const Vec<D> grad_w = r_ab * (kernel_dr<Kernel, D>(r, h_bar) / r);
+                              const Vec<D> v_ab = v_a - velocity[b];
+                              const double vr = dot(v_ab, r_ab);
+                              const double rho_b = p.rho[b];
+                              const double viscosity = monaghan_viscosity(
+                                  vr, r2, h_bar, 0.5 * (c_a + p.cs[b]), 0.5 * (rho_a + rho_b),
+                                  config.alpha, config.beta, config.epsilon);
+                              const PairTerms t = newtonian_pair_terms(
+                                  p.m[b], P_a_over_rho2, p.P[b] / (rho_b * rho_b), viscosity);
+                              acc -= grad_w * t.acceleration_factor;
+                              du += t.energy_factor * dot(v_ab, grad_w);
+                              vsig = std::max(vsig, signal_velocity(c_a, p.cs[b], vr / r));
+                              ++neighbours;
+                            });
     p.a[a] = acc;
     p.du[a] = du;
     p.vsig[a] = vsig;

@@ -14,10 +14,10 @@ void declare_sph_parameters(ParameterSchema& schema) {
   schema.add(at_least(real_param("SPH", "alpha", 1.0, "artificial viscosity alpha"), 0.0));
   schema.add(at_least(real_param("SPH", "beta", 2.0, "artificial viscosity beta"), 0.0));
   schema.add(greater_than(real_param("SPH", "epsilon", 0.01, "viscosity softening epsilon"), 0.0));
-  schema.add(less_than(greater_than(real_param("SPH", "h_tolerance", 1e-6,
-                                               "relative tolerance of the h iteration"),
-                                    0.0),
-                       0.1));
+  schema.add(less_than(
+      greater_than(real_param("SPH", "h_tolerance", 1e-6, "relative tolerance of the h iteration"),
+                   0.0),
+      0.1));
   schema.add(at_least(integer_param("SPH", "h_max_iterations", 50,
                                     "iterations of the h solve before it is an error"),
                       1));
@@ -27,7 +27,8 @@ SphConfig read_sph_config(const Parameters& params) {
   SphConfig config;
   config.kernel = params.string("SPH", "kernel");
   config.eta = params.real("SPH", "eta");
-  if (config.eta == 0.0) config.eta = with_kernel(config.kernel, [](auto k) { return k.default_eta; });
+  if (config.eta == 0.0)
+    config.eta = with_kernel(config.kernel, [](auto k) { return k.default_eta; });
   else if (config.eta < 0.5 || config.eta > 3.0)
     params.fail("SPH", "eta", "must be 0 (kernel default) or between 0.5 and 3");
   config.alpha = params.real("SPH", "alpha");

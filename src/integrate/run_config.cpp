@@ -12,10 +12,10 @@ namespace kilonova {
 void declare_run_parameters(ParameterSchema& schema) {
   schema.add(at_least(real_param("TimeIntegration", "start_time", 0.0, "initial time"), 0.0));
   schema.add(real_param("TimeIntegration", "end_time", std::nullopt, "time at which the run ends"));
-  schema.add(at_most(greater_than(real_param("TimeIntegration", "cfl", 0.3,
-                                             "Courant factor: dt <= cfl h / v_signal"),
-                                  0.0),
-                     1.0));
+  schema.add(at_most(
+      greater_than(
+          real_param("TimeIntegration", "cfl", 0.3, "Courant factor: dt <= cfl h / v_signal"), 0.0),
+      1.0));
   schema.add(at_most(greater_than(real_param("TimeIntegration", "force_factor", 0.25,
                                              "force condition: dt <= f sqrt(h / |a|)"),
                                   0.0),
@@ -26,13 +26,11 @@ void declare_run_parameters(ParameterSchema& schema) {
 
   schema.add(string_param("Output", "directory", "output", "where snapshots and logs go"));
   schema.add(real_list_param("Output", "times", "[]", "snapshot times (besides the end)"));
-  schema.add(at_least(real_param("Output", "interval", 0.0,
-                                 "snapshot every interval in time; 0 = none"),
-                      0.0));
+  schema.add(at_least(
+      real_param("Output", "interval", 0.0, "snapshot every interval in time; 0 = none"), 0.0));
   schema.add(bool_param("Output", "write_initial", true, "write a snapshot at the start time"));
-  schema.add(at_least(integer_param("Output", "status_every", 10,
-                                    "print a status line every N steps"),
-                      1));
+  schema.add(at_least(
+      integer_param("Output", "status_every", 10, "print a status line every N steps"), 1));
 }
 
 TimeConfig read_time_config(const Parameters& params) {
@@ -40,9 +38,9 @@ TimeConfig read_time_config(const Parameters& params) {
   t.start_time = params.real("TimeIntegration", "start_time");
   t.end_time = params.real("TimeIntegration", "end_time");
   if (!(t.end_time > t.start_time))
-    params.fail("TimeIntegration", "end_time",
-                fmt::format("must be greater than start_time = {} (got {})", t.start_time,
-                            t.end_time));
+    params.fail(
+        "TimeIntegration", "end_time",
+        fmt::format("must be greater than start_time = {} (got {})", t.start_time, t.end_time));
   t.cfl = params.real("TimeIntegration", "cfl");
   t.force_factor = params.real("TimeIntegration", "force_factor");
   t.max_steps = params.integer("TimeIntegration", "max_steps");

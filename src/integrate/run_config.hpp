@@ -11,8 +11,8 @@ class Parameters;
 struct TimeConfig {
   double start_time = 0.0;
   double end_time = 0.0;
-  double cfl = 0.3;           // dt <= cfl h / v_sig
-  double force_factor = 0.25; // dt <= force_factor sqrt(h / |a|)
+  double cfl = 0.3;            // dt <= cfl h / v_sig
+  double force_factor = 0.25;  // dt <= force_factor sqrt(h / |a|)
   long max_steps = 0;
 };
 

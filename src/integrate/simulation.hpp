@@ -99,8 +99,8 @@ class Simulation {
     std::size_t next_output = 0;
     while (next_output < output_.times.size()) {
       if (step_ >= time_.max_steps)
-        throw std::runtime_error(fmt::format(
-            "reached TimeIntegration:max_steps = {} at t = {}", time_.max_steps, t_));
+        throw std::runtime_error(
+            fmt::format("reached TimeIntegration:max_steps = {} at t = {}", time_.max_steps, t_));
       const double target = output_.times[next_output];
       const double remaining = target - t_;
       double dt = global_time_step(p_, time_.cfl, time_.force_factor);
@@ -126,7 +126,8 @@ class Simulation {
         write_snapshot();
         ++next_output;
       }
-      if (!options_.quiet && (step_ % output_.status_every == 0 || next_output == output_.times.size()))
+      if (!options_.quiet &&
+          (step_ % output_.status_every == 0 || next_output == output_.times.size()))
         print_status(dt, wall_start);
     }
     wall_seconds_ = seconds_since(wall_start);
@@ -220,9 +221,9 @@ class Simulation {
 
   void log_conserved(double dt) {
     const ConservedQuantities c = conserved_quantities(p_);
-    log_ << fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
-                        step_, t_, dt, c.mass, c.momentum[0], c.momentum[1], c.momentum[2],
-                        c.kinetic, c.internal, c.total());
+    log_ << fmt::format(
+        "{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", step_, t_,
+        dt, c.mass, c.momentum[0], c.momentum[1], c.momentum[2], c.kinetic, c.internal, c.total());
     log_.flush();
   }
 
@@ -245,9 +246,8 @@ class Simulation {
     // P and c_s of the synchronised state (the force evaluation used predicted u).
     eos_->pressure_and_sound_speed(p_.rho, p_.u, s.pressure, s.sound_speed);
     s.ids = p_.id, s.frozen = p_.frozen;
-    kilonova::write_snapshot(fmt::format("{}/snapshot_{:04d}.hdf5", output_.directory,
-                                        snapshot_count_++),
-                            s);
+    kilonova::write_snapshot(
+        fmt::format("{}/snapshot_{:04d}.hdf5", output_.directory, snapshot_count_++), s);
     timers_.io += seconds_since(start);
   }
 
@@ -264,11 +264,12 @@ class Simulation {
     const double updates = static_cast<double>(p_.count_active()) * static_cast<double>(step_);
     fmt::print("done: {} steps to t = {} in {:.2f} s ({:.3g} particle-updates/s on {} threads)\n",
                step_, t_, wall_seconds_, updates / wall_seconds_, omp_get_max_threads());
-    fmt::print("time: tree {:.2f}s, density {:.2f}s, forces {:.2f}s, integration {:.2f}s, "
-               "I/O {:.2f}s; h iterations/particle/step {:.2f}; neighbours {}..{}\n",
-               timers_.tree, timers_.density, timers_.forces, timers_.integrate, timers_.io,
-               h_iterations_ / std::max(1.0, updates + p_.count_active()),
-               last_forces_.min_neighbours, last_forces_.max_neighbours);
+    fmt::print(
+        "time: tree {:.2f}s, density {:.2f}s, forces {:.2f}s, integration {:.2f}s, "
+        "I/O {:.2f}s; h iterations/particle/step {:.2f}; neighbours {}..{}\n",
+        timers_.tree, timers_.density, timers_.forces, timers_.integrate, timers_.io,
+        h_iterations_ / std::max(1.0, updates + p_.count_active()), last_forces_.min_neighbours,
+        last_forces_.max_neighbours);
   }
 
   const Parameters& params_;

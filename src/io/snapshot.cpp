@@ -25,23 +25,35 @@ hid_t check_id(hid_t id, const char* what) {
 template <class T>
 hid_t native_type();
 template <>
-hid_t native_type<double>() { return H5T_NATIVE_DOUBLE; }
+hid_t native_type<double>() {
+  return H5T_NATIVE_DOUBLE;
+}
 template <>
-hid_t native_type<float>() { return H5T_NATIVE_FLOAT; }
+hid_t native_type<float>() {
+  return H5T_NATIVE_FLOAT;
+}
 template <>
-hid_t native_type<int>() { return H5T_NATIVE_INT; }
+hid_t native_type<int>() {
+  return H5T_NATIVE_INT;
+}
 template <>
-hid_t native_type<unsigned>() { return H5T_NATIVE_UINT; }
+hid_t native_type<unsigned>() {
+  return H5T_NATIVE_UINT;
+}
 template <>
-hid_t native_type<std::uint64_t>() { return H5T_NATIVE_UINT64; }
+hid_t native_type<std::uint64_t>() {
+  return H5T_NATIVE_UINT64;
+}
 template <>
-hid_t native_type<std::uint8_t>() { return H5T_NATIVE_UINT8; }
+hid_t native_type<std::uint8_t>() {
+  return H5T_NATIVE_UINT8;
+}
 
 template <class T>
 void write_attribute(hid_t object, const char* name, const T* values, hsize_t count) {
   hid_t space = count == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &count, nullptr);
-  hid_t attr = check_id(H5Acreate2(object, name, native_type<T>(), space, H5P_DEFAULT, H5P_DEFAULT),
-                        name);
+  hid_t attr =
+      check_id(H5Acreate2(object, name, native_type<T>(), space, H5P_DEFAULT, H5P_DEFAULT), name);
   check(H5Awrite(attr, native_type<T>(), values), name);
   H5Aclose(attr);
   H5Sclose(space);
@@ -75,9 +87,9 @@ void write_dataset(hid_t group, const char* name, const std::vector<T>& values, 
                    const char* description, UnitExponents units) {
   const hsize_t dims[2] = {values.size() / columns, columns};
   hid_t space = H5Screate_simple(columns == 1 ? 1 : 2, dims, nullptr);
-  hid_t set = check_id(H5Dcreate2(group, name, native_type<T>(), space, H5P_DEFAULT, H5P_DEFAULT,
-                                  H5P_DEFAULT),
-                       name);
+  hid_t set = check_id(
+      H5Dcreate2(group, name, native_type<T>(), space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      name);
   if (!values.empty())
     check(H5Dwrite(set, native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), name);
   write_string_attribute(set, "Description", description);
@@ -92,10 +104,9 @@ void write_dataset(hid_t group, const char* name, const std::vector<T>& values, 
   H5Sclose(space);
 }
 
-
 void write_header(hid_t file, const SnapshotData& data) {
-  hid_t header = check_id(H5Gcreate2(file, "/Header", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                          "/Header");
+  hid_t header =
+      check_id(H5Gcreate2(file, "/Header", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "/Header");
   const int n_this[6] = {static_cast<int>(data.size()), 0, 0, 0, 0, 0};
   const unsigned n_total[6] = {static_cast<unsigned>(data.size() & 0xffffffffu), 0, 0, 0, 0, 0};
   const unsigned n_high[6] = {static_cast<unsigned>(data.size() >> 32), 0, 0, 0, 0, 0};
@@ -123,8 +134,8 @@ void write_header(hid_t file, const SnapshotData& data) {
 
 void write_units(hid_t file) {
   // Code units are dimensionless for now; the attributes let SWIFT-aware readers convert.
-  hid_t units = check_id(H5Gcreate2(file, "/Units", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                         "/Units");
+  hid_t units =
+      check_id(H5Gcreate2(file, "/Units", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "/Units");
   write_attribute(units, "Unit mass in cgs (U_M)", 1.0);
   write_attribute(units, "Unit length in cgs (U_L)", 1.0);
   write_attribute(units, "Unit time in cgs (U_t)", 1.0);
@@ -143,8 +154,8 @@ void write_parameters(hid_t file, const SnapshotData& data) {
 }
 
 void write_particles(hid_t file, const SnapshotData& data) {
-  hid_t group = check_id(H5Gcreate2(file, "/PartType0", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                         "/PartType0");
+  hid_t group =
+      check_id(H5Gcreate2(file, "/PartType0", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "/PartType0");
   constexpr UnitExponents none{0, 0, 0}, length{0, 1, 0}, velocity{0, 1, -1}, mass{1, 0, 0},
       density{1, -3, 0}, specific_energy{0, 2, -2}, pressure{1, -1, -2};
   write_dataset(group, "Coordinates", data.coordinates, 3, "Particle positions", length);

@@ -22,7 +22,9 @@ constexpr double pow_int(double x, int n) {
   for (int i = 0; i < n; ++i) r *= x;
   return r;
 }
-constexpr double positive_part(double x) { return x > 0.0 ? x : 0.0; }
+constexpr double positive_part(double x) {
+  return x > 0.0 ? x : 0.0;
+}
 }  // namespace kernel_detail
 
 // Monaghan's M4 cubic B-spline (seed eqs. 11-12, corrected).
@@ -160,7 +162,8 @@ struct WendlandC6 {
     const double s = 0.5 * q;
     if (s >= 1.0) return 0.0;
     if constexpr (D == 1)
-      return 0.5 * (-6.0 * s * (3.0 + 18.0 * s + 35.0 * s * s) * kernel_detail::pow_int(1.0 - s, 6));
+      return 0.5 *
+             (-6.0 * s * (3.0 + 18.0 * s + 35.0 * s * s) * kernel_detail::pow_int(1.0 - s, 6));
     return 0.5 * (-22.0 * s * (1.0 + 7.0 * s + 16.0 * s * s) * kernel_detail::pow_int(1.0 - s, 7));
   }
 };
@@ -191,8 +194,7 @@ constexpr double kernel_dh(double r, double h) {
 }
 
 inline const std::vector<std::string>& kernel_names() {
-  static const std::vector<std::string> names{"M4", "M6", "WendlandC2", "WendlandC4",
-                                              "WendlandC6"};
+  static const std::vector<std::string> names{"M4", "M6", "WendlandC2", "WendlandC4", "WendlandC6"};
   return names;
 }
 

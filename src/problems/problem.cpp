@@ -46,11 +46,11 @@ void append_uniform_state(Particles<D>& p, const std::vector<Vec<D>>& positions,
   }
 }
 
-#define KILONOVA_INSTANTIATE(D)                                                               \
-  template InitialConditions<D> make_initial_conditions<D>(const Parameters&,                 \
-                                                           const EquationOfState&, double);   \
-  template void append_uniform_state<D>(Particles<D>&, const std::vector<Vec<D>>&, double,    \
-                                        double, const Vec<D>&, double, double);
+#define KILONOVA_INSTANTIATE(D)                                                                    \
+  template InitialConditions<D> make_initial_conditions<D>(const Parameters&,                      \
+                                                           const EquationOfState&, double);        \
+  template void append_uniform_state<D>(Particles<D>&, const std::vector<Vec<D>>&, double, double, \
+                                        const Vec<D>&, double, double);
 KILONOVA_INSTANTIATE(1)
 KILONOVA_INSTANTIATE(2)
 KILONOVA_INSTANTIATE(3)

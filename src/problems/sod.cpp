@@ -66,9 +66,9 @@ InitialConditions<D> make_sod(const Parameters& params, const EquationOfState& e
   const double spacing = 1.0 / resolution;
   const long nx_left = std::lround((interface - x_min) * resolution);
   if (nx_left < 1)
-    params.fail("Problem", "resolution",
-                fmt::format("gives no particle in the left state (need >= {})",
-                            1.0 / (interface - x_min)));
+    params.fail(
+        "Problem", "resolution",
+        fmt::format("gives no particle in the left state (need >= {})", 1.0 / (interface - x_min)));
   const long nt_left = D > 1 ? layers(width, spacing) : 1;
   const double sx_left = (interface - x_min) / static_cast<double>(nx_left);
   const double st_left = width / static_cast<double>(nt_left);
@@ -80,8 +80,7 @@ InitialConditions<D> make_sod(const Parameters& params, const EquationOfState& e
   const double sx_right = mass / (right.rho * std::pow(st_right, D - 1));
   // Whole layers only: the last one must stay inside the box.
   const long nx_right = static_cast<long>(std::floor((x_max - interface) / sx_right * (1 + 1e-12)));
-  if (nx_right < 1)
-    params.fail("Problem", "resolution", "gives no particle in the right state");
+  if (nx_right < 1) params.fail("Problem", "resolution", "gives no particle in the right state");
 
   InitialConditions<D> ic;
   ic.box_length[0] = x_max;
@@ -94,8 +93,8 @@ InitialConditions<D> make_sod(const Parameters& params, const EquationOfState& e
     for (int i = 1; i < D; ++i) lo[i] = 0.0, step[i] = st, count[i] = nt;
     Vec<D> velocity;
     velocity[0] = s.v;
-    append_uniform_state<D>(ic.particles, cubic_lattice<D>(lo, step, count), mass, s.rho,
-                            velocity, eos.internal_energy(s.rho, s.P), eta);
+    append_uniform_state<D>(ic.particles, cubic_lattice<D>(lo, step, count), mass, s.rho, velocity,
+                            eos.internal_energy(s.rho, s.P), eta);
   };
   add_state(left, x_min, sx_left, st_left, nx_left, nt_left);
   add_state(right, interface, sx_right, st_right, nx_right, nt_right);

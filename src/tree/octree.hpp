@@ -107,8 +107,9 @@ class Octree {
     for (std::uint64_t digit = 0; digit < digits && start < end; ++digit) {
       // Keys share the prefix above `shift`, so the digit is monotone in the range.
       auto stop = static_cast<std::uint32_t>(
-          std::partition_point(keys.begin() + start, keys.begin() + end,
-                               [&](std::uint64_t k) { return ((k >> shift) & (digits - 1)) <= digit; }) -
+          std::partition_point(
+              keys.begin() + start, keys.begin() + end,
+              [&](std::uint64_t k) { return ((k >> shift) & (digits - 1)) <= digit; }) -
           keys.begin());
       if (stop > start) nodes_.push_back(Node{{}, {}, 0.0, start, stop, -1, 0});
       start = stop;

@@ -65,8 +65,10 @@ void check_frozen(const BoundaryConfig& config, unsigned seed) {
   EXPECT_EQ(p.count_active(), p.size() - expected_frozen);
   bool any_frozen_axis = false;
   for (int i = 0; i < D; ++i) any_frozen_axis |= config.axis[i] == BoundaryKind::Frozen;
-  if (any_frozen_axis) EXPECT_GT(frozen, 0u);  // the test must exercise something
-  else EXPECT_EQ(frozen, 0u);
+  if (any_frozen_axis)
+    EXPECT_GT(frozen, 0u);  // the test must exercise something
+  else
+    EXPECT_EQ(frozen, 0u);
   EXPECT_LT(frozen, p.size());
 }
 
@@ -110,10 +112,14 @@ TEST(Boundary, FrozenLayerEdges) {
     bool frozen;
   };
   const Case cases[] = {
-      {0.5 * reach, 0.15, true},            {reach * (1 - 1e-9), 0.15, true},
-      {reach * (1 + 1e-9), 0.15, false},    {1.0 - reach * (1 - 1e-9), 0.15, true},
-      {1.0 - reach * (1 + 1e-9), 0.15, false}, {0.5, 0.0, false},  // y is periodic
-      {0.5, 0.2999, false},                 {0.999, 0.15, true},
+      {0.5 * reach, 0.15, true},
+      {reach * (1 - 1e-9), 0.15, true},
+      {reach * (1 + 1e-9), 0.15, false},
+      {1.0 - reach * (1 - 1e-9), 0.15, true},
+      {1.0 - reach * (1 + 1e-9), 0.15, false},
+      {0.5, 0.0, false},  // y is periodic
+      {0.5, 0.2999, false},
+      {0.999, 0.15, true},
   };
   for (const Case& c : cases) {
     Particles<2> p;

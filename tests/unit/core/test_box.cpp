@@ -114,7 +114,7 @@ TEST(Box, WrapAtTheEdges) {
     box.periodic[0] = true;
     auto wrap = [&](double x) { return box.wrap(Vec<1>{{x}})[0]; };
     EXPECT_EQ(wrap(0.0), 0.0) << "L=" << L;
-    EXPECT_EQ(wrap(L), 0.0) << "L=" << L;                       // exactly L is the face x = 0
+    EXPECT_EQ(wrap(L), 0.0) << "L=" << L;  // exactly L is the face x = 0
     EXPECT_EQ(wrap(-L), 0.0) << "L=" << L;
     EXPECT_EQ(wrap(2.0 * L), 0.0) << "L=" << L;
     EXPECT_NEAR(wrap(0.25 * L), 0.25 * L, 1e-15 * L) << "L=" << L;  // inside: unchanged

@@ -15,42 +15,14 @@
 #include "core/error.hpp"
 #include "core/params.hpp"
 
+#include "../temp_dir.hpp"
+
 namespace kilonova {
 namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh directory under the system temporary directory, removed on exit.
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    const std::string test = info ? std::string(info->test_suite_name()) + "_" + info->name() : "x";
-    path_ = fs::temp_directory_path() /
-            ("kilonova_test_params_" + std::to_string(::getpid()) + "_" +
-             std::to_string(counter++) + "_" + test);
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  std::string write(const std::string& name, const std::string& text) const {
-    const fs::path file = path_ / name;
-    std::ofstream out(file);
-    out << text;
-    return file.string();
-  }
-  std::string path(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
+using kilonova::testing::TempDir;
 
 // A small schema with one key of every kind and every kind of range.
 ParameterSchema test_schema() {
@@ -165,7 +137,8 @@ TEST(Params, ListForAScalarAndMapForAValueAreRejected) {
     EXPECT_CONTAINS(message, "list");
   }
   {
-    const std::string file = dir.write("map.yaml", "Gas:\n  density: 1\nOutput:\n  times:\n    a: 1\n");
+    const std::string file =
+        dir.write("map.yaml", "Gas:\n  density: 1\nOutput:\n  times:\n    a: 1\n");
     const std::string message = load_error(file);
     EXPECT_CONTAINS(message, file);
     EXPECT_CONTAINS(message, "Output:times");
@@ -182,8 +155,10 @@ TEST(Params, ListForAScalarAndMapForAValueAreRejected) {
 bool accepted(const TempDir& dir, const std::string& section, const std::string& key,
               const std::string& value) {
   std::string yaml = "Gas:\n  density: 1\n";
-  if (section == "Gas") yaml += "  " + key + ": " + value + "\n";
-  else yaml += section + ":\n  " + key + ": " + value + "\n";
+  if (section == "Gas")
+    yaml += "  " + key + ": " + value + "\n";
+  else
+    yaml += section + ":\n  " + key + ": " + value + "\n";
   const std::string file = dir.write("range.yaml", yaml);
   try {
     load(file);
@@ -245,8 +220,7 @@ TEST(Params, RangeMessageStatesTheBounds) {
 
 TEST(Params, StringChoicesSuggestTheNearest) {
   TempDir dir;
-  const std::string file =
-      dir.write("p.yaml", "Gas:\n  density: 1\nRun:\n  kernel: WendlandC3\n");
+  const std::string file = dir.write("p.yaml", "Gas:\n  density: 1\nRun:\n  kernel: WendlandC3\n");
   const std::string message = load_error(file);
   EXPECT_CONTAINS(message, file);
   EXPECT_CONTAINS(message, "Run:kernel");
@@ -349,9 +323,8 @@ TEST(Params, OverridesReplaceFileValues) {
   TempDir dir;
   const std::string file =
       dir.write("p.yaml", "Gas:\n  density: 1\n  gamma: 1.4\nRun:\n  kernel: M4\n");
-  const Parameters p =
-      load(file, {"Gas:gamma=1.6", "Run:kernel=WendlandC2", "Output:times=[0.1, 0.2]",
-                  "Run:verbose=true"});
+  const Parameters p = load(file, {"Gas:gamma=1.6", "Run:kernel=WendlandC2",
+                                   "Output:times=[0.1, 0.2]", "Run:verbose=true"});
   EXPECT_EQ(p.real("Gas", "gamma"), 1.6);
   EXPECT_EQ(p.real("Gas", "density"), 1.0);
   EXPECT_EQ(p.string("Run", "kernel"), "WendlandC2");
@@ -487,7 +460,8 @@ TEST(Params, ToYamlRoundTripsStringsThatNeedQuoting) {
       EXPECT_EQ(again, p.flattened()) << "label '" << label << "', to_yaml:\n" << used;
     } catch (const std::exception& e) {
       ADD_FAILURE() << "label '" << label << "': to_yaml output does not reload: " << e.what()
-                    << "\nto_yaml:\n" << used;
+                    << "\nto_yaml:\n"
+                    << used;
     }
   }
 }
@@ -499,9 +473,9 @@ TEST(Params, EditDistance) {
   EXPECT_EQ(edit_distance("gamma", "gamma"), 0u);
   EXPECT_EQ(edit_distance("kitten", "sitting"), 3u);
   EXPECT_EQ(edit_distance("sitting", "kitten"), 3u);
-  EXPECT_EQ(edit_distance("gama", "gamma"), 1u);      // insertion
-  EXPECT_EQ(edit_distance("gammma", "gamma"), 1u);    // deletion
-  EXPECT_EQ(edit_distance("gamna", "gamma"), 1u);     // substitution
+  EXPECT_EQ(edit_distance("gama", "gamma"), 1u);    // insertion
+  EXPECT_EQ(edit_distance("gammma", "gamma"), 1u);  // deletion
+  EXPECT_EQ(edit_distance("gamna", "gamma"), 1u);   // substitution
   EXPECT_EQ(edit_distance("flaw", "lawn"), 2u);
   EXPECT_EQ(edit_distance("Kernel", "kernel"), 0u);  // case-insensitive
 }
@@ -616,7 +590,8 @@ TEST(LoadParameters, ProblemKeysAreCheckedAgainstTheProblemSchema) {
   const std::string range = input_error([&] { load_parameters(file, {"EOS:gamma=1"}); });
   EXPECT_CONTAINS(range, "-P EOS:gamma=1");
   EXPECT_CONTAINS(range, "EOS:gamma");
-  const std::string dimension = input_error([&] { load_parameters(file, {"Problem:dimension=4"}); });
+  const std::string dimension =
+      input_error([&] { load_parameters(file, {"Problem:dimension=4"}); });
   EXPECT_CONTAINS(dimension, "Problem:dimension");
 }
 

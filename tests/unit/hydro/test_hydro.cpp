@@ -27,7 +27,8 @@ Gas<D> jittered_gas(long per_axis, double jitter, unsigned seed) {
   std::array<long, D> count;
   Vec<D> lo, spacing;
   for (int i = 0; i < D; ++i)
-    count[i] = per_axis, spacing[i] = 1.0 / per_axis, g.box.length[i] = 1.0, g.box.periodic[i] = true;
+    count[i] = per_axis, spacing[i] = 1.0 / per_axis, g.box.length[i] = 1.0,
+    g.box.periodic[i] = true;
   auto x = cubic_lattice<D>(lo, spacing, count);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -126,7 +127,8 @@ TEST(Forces, ViscosityActsOnlyOnApproachingPairs) {
 
 TEST(Forces, UniformStateHasNoPressureForce) {
   Gas<2> g = jittered_gas<2>(24, 0.0, 5);
-  for (std::size_t a = 0; a < g.p.size(); ++a) g.p.m[a] = 1.0 / 576.0, g.p.u[a] = 1.0, g.p.v[a] = {};
+  for (std::size_t a = 0; a < g.p.size(); ++a)
+    g.p.m[a] = 1.0 / 576.0, g.p.u[a] = 1.0, g.p.v[a] = {};
   SphConfig config;
   compute_density<CubicSplineM4, 2>(g.p, g.tree, config);
   g.tree.update_h_max(g.p.h);

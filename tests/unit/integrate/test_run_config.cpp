@@ -14,43 +14,21 @@
 #include "core/params.hpp"
 #include "integrate/run_config.hpp"
 
+#include "../temp_dir.hpp"
+
 namespace kilonova {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path_ = fs::temp_directory_path() / ("kilonova_test_run_config_" +
-                                         std::to_string(::getpid()) + "_" +
-                                         std::to_string(counter++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string write(const std::string& name, const std::string& text) const {
-    const fs::path file = path_ / name;
-    std::ofstream(file) << text;
-    return file.string();
-  }
-
- private:
-  fs::path path_;
-};
+using kilonova::testing::TempDir;
 
 // Parameters of the TimeIntegration and Output sections only.
 Parameters run_parameters(const std::string& time_section, const std::string& output_section,
                           std::string* file_out = nullptr) {
   TempDir dir;
-  const std::string file = dir.write(
-      "run.yaml", "TimeIntegration:\n" + time_section + "Output:\n" + output_section);
+  const std::string file =
+      dir.write("run.yaml", "TimeIntegration:\n" + time_section + "Output:\n" + output_section);
   if (file_out) *file_out = file;
   ParameterSchema schema;
   declare_run_parameters(schema);
@@ -90,8 +68,7 @@ TEST(RunConfig, EndTimeGivenAsATimeIsNotDuplicated) {
 }
 
 TEST(RunConfig, RepeatedTimesAreMerged) {
-  const std::vector<double> t =
-      snapshot_times("  end_time: 1.0\n", "  times: [0.5, 0.5, 0.25]\n");
+  const std::vector<double> t = snapshot_times("  end_time: 1.0\n", "  times: [0.5, 0.5, 0.25]\n");
   EXPECT_EQ(t, (std::vector<double>{0.25, 0.5, 1.0}));
 }
 
@@ -124,8 +101,8 @@ TEST(RunConfig, IntervalEndingOnTheEndMergesWithIt) {
 }
 
 TEST(RunConfig, IntervalAndTimesMergeCoincidentOnes) {
-  const std::vector<double> t = snapshot_times(
-      "  end_time: 1.0\n", "  interval: 0.25\n  times: [0.6, 0.5, 0.75, 0.1]\n");
+  const std::vector<double> t =
+      snapshot_times("  end_time: 1.0\n", "  interval: 0.25\n  times: [0.6, 0.5, 0.75, 0.1]\n");
   expect_times(t, {0.1, 0.25, 0.5, 0.6, 0.75, 1.0});
   // 0.1 * 3 against a given 0.3: one snapshot.
   const std::vector<double> u =
@@ -134,8 +111,8 @@ TEST(RunConfig, IntervalAndTimesMergeCoincidentOnes) {
 }
 
 TEST(RunConfig, TimesAreStrictlyIncreasing) {
-  const std::vector<double> t = snapshot_times(
-      "  start_time: 0.5\n  end_time: 3.0\n", "  interval: 0.7\n  times: [2.6, 0.9, 1.9, 3.0]\n");
+  const std::vector<double> t = snapshot_times("  start_time: 0.5\n  end_time: 3.0\n",
+                                               "  interval: 0.7\n  times: [2.6, 0.9, 1.9, 3.0]\n");
   for (std::size_t i = 1; i < t.size(); ++i) EXPECT_LT(t[i - 1], t[i]);
   expect_times(t, {0.9, 1.2, 1.9, 2.6, 3.0});
   EXPECT_EQ(t.back(), 3.0);
@@ -158,11 +135,11 @@ TEST(RunConfig, TimesOutsideTheRunAreRejected) {
     std::string time, output;
   };
   const Case cases[] = {
-      {"  end_time: 1.0\n", "  times: [0.5, 1.5]\n"},                  // after the end
+      {"  end_time: 1.0\n", "  times: [0.5, 1.5]\n"},  // after the end
       {"  end_time: 1.0\n", "  times: [1.0000001]\n"},
-      {"  end_time: 1.0\n", "  times: [0.0]\n"},                       // at the start
-      {"  start_time: 0.5\n  end_time: 1.0\n", "  times: [0.5]\n"},    // at the start
-      {"  start_time: 0.5\n  end_time: 1.0\n", "  times: [0.25]\n"},   // before the start
+      {"  end_time: 1.0\n", "  times: [0.0]\n"},                      // at the start
+      {"  start_time: 0.5\n  end_time: 1.0\n", "  times: [0.5]\n"},   // at the start
+      {"  start_time: 0.5\n  end_time: 1.0\n", "  times: [0.25]\n"},  // before the start
   };
   for (const Case& c : cases) {
     std::string file;
@@ -171,8 +148,9 @@ TEST(RunConfig, TimesOutsideTheRunAreRejected) {
     EXPECT_NE(message.find(file), std::string::npos) << message;
   }
   // The edges that are inside: just after the start, and the end itself.
-  expect_times(snapshot_times("  start_time: 0.5\n  end_time: 1.0\n", "  times: [0.5000001, 1.0]\n"),
-               {0.5000001, 1.0});
+  expect_times(
+      snapshot_times("  start_time: 0.5\n  end_time: 1.0\n", "  times: [0.5000001, 1.0]\n"),
+      {0.5000001, 1.0});
 }
 
 TEST(RunConfig, IntervalIsCappedAtOneHundredThousandSnapshots) {
@@ -210,9 +188,9 @@ TEST(RunConfig, TimeSettingsAreRead) {
 }
 
 TEST(RunConfig, EndTimeMustFollowTheStart) {
-  for (const std::string time : {"  start_time: 0.5\n  end_time: 0.5\n",
-                                 "  start_time: 0.5\n  end_time: 0.25\n", "  end_time: 0\n",
-                                 "  end_time: -1\n"}) {
+  for (const std::string time :
+       {"  start_time: 0.5\n  end_time: 0.5\n", "  start_time: 0.5\n  end_time: 0.25\n",
+        "  end_time: 0\n", "  end_time: -1\n"}) {
     std::string file;
     const Parameters p = run_parameters(time, "  status_every: 1\n", &file);
     try {
@@ -224,8 +202,8 @@ TEST(RunConfig, EndTimeMustFollowTheStart) {
       EXPECT_NE(message.find(file), std::string::npos) << message;
     }
   }
-  const Parameters ok = run_parameters("  start_time: 0.5\n  end_time: 0.5000001\n",
-                                       "  status_every: 1\n");
+  const Parameters ok =
+      run_parameters("  start_time: 0.5\n  end_time: 0.5000001\n", "  status_every: 1\n");
   EXPECT_EQ(read_time_config(ok).end_time, 0.5000001);
 }
 

@@ -24,8 +24,8 @@ double simpson(F&& f, double a, double b, int n) {
 template <class Kernel, int D>
 double kernel_volume_integral(double h) {
   auto integrand = [h](double r) {
-    const double shell = D == 1 ? 2.0 : (D == 2 ? 2.0 * std::numbers::pi * r
-                                                : 4.0 * std::numbers::pi * r * r);
+    const double shell =
+        D == 1 ? 2.0 : (D == 2 ? 2.0 * std::numbers::pi * r : 4.0 * std::numbers::pi * r * r);
     return shell * kernel_value<Kernel, D>(r, h);
   };
   double total = 0.0;
@@ -83,8 +83,10 @@ void check_derivatives() {
     const double dh_numeric =
         (kernel_value<Kernel, D>(r, h + step) - kernel_value<Kernel, D>(r, h - step)) / (2 * step);
     const double scale = kernel_value<Kernel, D>(0.0, h) / h;
-    EXPECT_NEAR((kernel_dr<Kernel, D>(r, h)), dr_numeric, 1e-7 * scale) << Kernel::name << " D=" << D;
-    EXPECT_NEAR((kernel_dh<Kernel, D>(r, h)), dh_numeric, 1e-7 * scale) << Kernel::name << " D=" << D;
+    EXPECT_NEAR((kernel_dr<Kernel, D>(r, h)), dr_numeric, 1e-7 * scale)
+        << Kernel::name << " D=" << D;
+    EXPECT_NEAR((kernel_dh<Kernel, D>(r, h)), dh_numeric, 1e-7 * scale)
+        << Kernel::name << " D=" << D;
   }
 }
 

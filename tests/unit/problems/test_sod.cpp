@@ -21,35 +21,14 @@
 #include "eos/ideal_gas.hpp"
 #include "problems/sod.hpp"
 
+#include "../temp_dir.hpp"
+
 namespace kilonova {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path_ = fs::temp_directory_path() / ("kilonova_test_sod_" + std::to_string(::getpid()) +
-                                         "_" + std::to_string(counter++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string write(const std::string& name, const std::string& text) const {
-    const fs::path file = path_ / name;
-    std::ofstream(file) << text;
-    return file.string();
-  }
-
- private:
-  fs::path path_;
-};
+using kilonova::testing::TempDir;
 
 struct SodSetup {
   double rho_l, v_l, P_l, rho_r, v_r, P_r;
@@ -71,8 +50,8 @@ std::string sod_yaml(const SodSetup& s, int dimension) {
       "EOS:\n  gamma: {}\n"
       "Boundary:\n  x: frozen\n"
       "TimeIntegration:\n  end_time: 0.2\n",
-      dimension, s.rho_l, s.v_l, s.P_l, s.rho_r, s.v_r, s.P_r, s.interface, s.x_max,
-      s.resolution, s.width, s.gamma);
+      dimension, s.rho_l, s.v_l, s.P_l, s.rho_r, s.v_r, s.P_r, s.interface, s.x_max, s.resolution,
+      s.width, s.gamma);
 }
 
 template <int D>
@@ -148,8 +127,8 @@ void check_sod(const SodSetup& s) {
   double x_spacing[2] = {0.0, 0.0};
   std::vector<double> layers_of[2];
   int side_index = 0;
-  for (const Side& side : {Side{"left", left, s.rho_l, s.v_l, s.P_l},
-                           Side{"right", right, s.rho_r, s.v_r, s.P_r}}) {
+  for (const Side& side :
+       {Side{"left", left, s.rho_l, s.v_l, s.P_l}, Side{"right", right, s.rho_r, s.v_r, s.P_r}}) {
     SCOPED_TRACE(side.name);
     // Prescribed fields, and u = P / ((gamma - 1) rho) of this state.
     const double u = side.P / ((s.gamma - 1.0) * side.rho);
@@ -215,12 +194,24 @@ void check_sod(const SodSetup& s) {
   EXPECT_EQ(ids.size(), n);
 }
 
-TEST(Sod, Standard1D) { check_sod<1>(standard); }
-TEST(Sod, Standard2D) { check_sod<2>(standard); }
-TEST(Sod, Standard3D) { check_sod<3>(standard); }
-TEST(Sod, Skewed1D) { check_sod<1>(skewed); }
-TEST(Sod, Skewed2D) { check_sod<2>(skewed); }
-TEST(Sod, Skewed3D) { check_sod<3>(skewed); }
+TEST(Sod, Standard1D) {
+  check_sod<1>(standard);
+}
+TEST(Sod, Standard2D) {
+  check_sod<2>(standard);
+}
+TEST(Sod, Standard3D) {
+  check_sod<3>(standard);
+}
+TEST(Sod, Skewed1D) {
+  check_sod<1>(skewed);
+}
+TEST(Sod, Skewed2D) {
+  check_sod<2>(skewed);
+}
+TEST(Sod, Skewed3D) {
+  check_sod<3>(skewed);
+}
 
 // In 1D the left state has exactly (interface - x_min) * resolution particles.
 TEST(Sod, LeftCountFollowsTheResolution) {
