@@ -1,8 +1,9 @@
 """kilonova: analysis tools for the kilonova SPH code.
 
 The package reads the engine's HDF5 snapshots, provides exact reference
-solutions (the Riemann problem) and the L1 error norm, and compares runs
-against those solutions (``python -m kilonova.analysis``).
+solutions (the Riemann problem, the Sedov-Taylor blast wave) and the L1 error
+norm, and compares runs against those solutions (``python -m
+kilonova.analysis``).
 """
 
 from .errors import (
@@ -14,6 +15,7 @@ from .errors import (
 )
 from .norms import l1_error
 from .riemann import ExactRiemannSolver, GasState
+from .sedov import PostShockState, SedovSolution
 from .snapshot import (
     Snapshot,
     find_snapshot,
@@ -30,6 +32,8 @@ __all__ = [
     "GasState",
     "KilonovaError",
     "ParameterError",
+    "PostShockState",
+    "SedovSolution",
     "Snapshot",
     "SnapshotError",
     "UnknownProblemError",

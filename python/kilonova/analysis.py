@@ -4,9 +4,14 @@
     python -m kilonova.analysis plot DIR [--snapshot N] --output FILE.png
 
 DIR is a run's output directory; the last snapshot is used unless --snapshot
-picks one by number.  --xmin/--xmax override the comparison region.  Bad
-input is reported as one line on stderr and exit status 2, so scripts and
-the validation tests can tell it from a crash.
+picks one by number.  --xmin/--xmax override the comparison region (for a
+blast wave, bounds on the radius r).  Bad input is reported as one line on
+stderr and exit status 2, so scripts and the validation tests can tell it
+from a crash.
+
+For a blast wave (Problem:type sedov) the report adds the shock radius
+(measured at the peak of the binned density, the exact one and their
+relative error), the peak binned density and the energy error of the run.
 """
 
 import argparse
@@ -15,7 +20,7 @@ import math
 import sys
 from typing import List, Optional
 
-from .comparison import Comparison, compare_snapshot
+from .comparison import BlastComparison, Comparison, compare_snapshot
 from .errors import KilonovaError
 from .plotting import plot_comparison
 from .snapshot import find_snapshot, read_snapshot
@@ -29,19 +34,66 @@ def _load_comparison(arguments: argparse.Namespace) -> Comparison:
     return compare_snapshot(read_snapshot(path), arguments.xmin, arguments.xmax)
 
 
-def _json_number(value: float) -> Optional[float]:
-    """JSON has no infinity or NaN: those become null."""
-    return value if math.isfinite(value) else None
+def _json_number(value: Optional[float]) -> Optional[float]:
+    """JSON has no infinity or NaN: those (and a missing value) become null."""
+    return value if value is not None and math.isfinite(value) else None
+
+
+def _blast_results(comparison: BlastComparison) -> dict:
+    return {
+        "shock_radius": comparison.shock_radius,
+        "shock_radius_exact": comparison.shock_radius_exact,
+        "shock_radius_error": comparison.shock_radius_error,
+        "peak_density": comparison.peak_density,
+        "energy_error": comparison.energy_error,
+    }
 
 
 def comparison_summary(comparison: Comparison) -> dict:
     """The machine-readable result that ``compare --json`` prints."""
-    return {
+    summary = {
         "snapshot": str(comparison.snapshot_path),
         "time": comparison.time,
         "n_particles": comparison.n_compared,
         "l1": {name: _json_number(value) for name, value in comparison.l1.items()},
     }
+    if isinstance(comparison, BlastComparison):
+        summary.update(
+            {name: _json_number(value) for name, value in _blast_results(comparison).items()}
+        )
+    return summary
+
+
+def _format_region(comparison: Comparison) -> str:
+    """'a < x < b', leaving out a bound that is open."""
+    lower, upper = comparison.region
+    parts = [f"{lower:g}"] if math.isfinite(lower) else []
+    parts.append(comparison.coordinate_label)
+    if math.isfinite(upper):
+        parts.append(f"{upper:g}")
+    return " < ".join(parts)
+
+
+def _blast_lines(comparison: BlastComparison) -> List[str]:
+    solution = comparison.solution
+    geometry = "octant run (blast at the origin)" if comparison.octant else "full box"
+    energy = (
+        "n/a (no conserved.csv)"
+        if comparison.energy_error is None
+        else f"{comparison.energy_error:.4e} (conserved.csv, relative)"
+    )
+    return [
+        f"blast:     {comparison.dimension}D, gamma {solution.gamma:g}, "
+        f"E {solution.energy:g} (full blast), rho0 {solution.density:g}, {geometry}",
+        "",
+        f"shock radius:  {comparison.shock_radius:.6g} measured, "
+        f"{comparison.shock_radius_exact:.6g} exact, "
+        f"relative error {comparison.shock_radius_error:+.3e}",
+        f"peak density:  {comparison.peak_density:.6g} binned "
+        f"(bin width {comparison.binned.width:g}; exact post-shock "
+        f"{solution.post_shock(comparison.time).density:g})",
+        f"energy error:  {energy}",
+    ]
 
 
 def format_table(comparison: Comparison) -> str:
@@ -52,10 +104,13 @@ def format_table(comparison: Comparison) -> str:
         f"snapshot:  {comparison.snapshot_path}",
         f"problem:   {comparison.problem_type}",
         f"time:      {comparison.time:.6g}",
-        f"particles: {comparison.n_compared} with {lower:g} < {axis} < {upper:g}",
-        "",
-        f"{'quantity':<18}{'L1':>12}",
     ]
+    if isinstance(comparison, BlastComparison):
+        lines.append(f"particles: {comparison.n_compared} with {_format_region(comparison)}")
+        lines += _blast_lines(comparison)
+    else:
+        lines.append(f"particles: {comparison.n_compared} with {lower:g} < {axis} < {upper:g}")
+    lines += ["", f"{'quantity':<18}{'L1':>12}"]
     lines += [f"{name:<18}{value:>12.4e}" for name, value in comparison.l1.items()]
     return "\n".join(lines)
 
@@ -85,10 +140,14 @@ def _add_common_arguments(parser: argparse.ArgumentParser) -> None:
         "--snapshot", type=int, metavar="N", help="snapshot number (default: the last)"
     )
     parser.add_argument(
-        "--xmin", type=float, help="lower bound of the comparison region (default: Problem:x_min)"
+        "--xmin",
+        type=float,
+        help="lower bound of the comparison region (default: Problem:x_min; blast: none)",
     )
     parser.add_argument(
-        "--xmax", type=float, help="upper bound of the comparison region (default: Problem:x_max)"
+        "--xmax",
+        type=float,
+        help="upper bound of the comparison region (default: Problem:x_max; blast: r < 1.2 R)",
     )
 
 

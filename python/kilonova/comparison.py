@@ -5,7 +5,12 @@ by the run's ``Problem:type`` in ``COMPARISONS``.  A comparison function turns
 a snapshot into a ``Comparison``: the particle values, the exact solution at
 the particles and on a fine grid (for plots), and the region where errors are
 measured.  Reporting and plotting work on that object alone, so adding a
-problem (Sedov blast, relativistic shock tube) means adding one function.
+problem (relativistic shock tube, Noh) means adding one function.
+
+Blast waves need more than particle-wise errors: the shock radius and the
+peak density are read off a radially binned profile, and energy
+conservation from the run's log, so their comparison is a ``BlastComparison``,
+a ``Comparison`` with those results added.
 """
 
 from dataclasses import dataclass
@@ -17,9 +22,16 @@ import numpy as np
 from .errors import KilonovaError, UnknownProblemError
 from .norms import l1_error
 from .riemann import ExactRiemannSolver, GasState
-from .snapshot import Snapshot
+from .sedov import SedovSolution
+from .snapshot import CONSERVED_LOG_NAME, Snapshot, read_conserved_log
 
 CURVE_POINTS = 2001
+
+# Blast comparisons: the seed's bins of width 0.0025 in the unit box, as a
+# fraction of the domain; particles out to this multiple of the exact shock
+# radius enter the error norms.
+BLAST_BIN_FRACTION = 0.0025
+BLAST_REGION_FACTOR = 1.2
 
 
 @dataclass
@@ -125,6 +137,10 @@ def compare_sod(
         snapshot.parameter("EOS:gamma"),
     )
     interface = snapshot.parameter("Problem:interface")
+    # Without Problem:x_min the tube starts at x = 0: the engine's boxes start
+    # at the origin.
+    if lower is None:
+        lower = snapshot.parameter("Problem:x_min", default=0.0)
     region = _resolve_region(snapshot, "Problem:x_min", "Problem:x_max", lower, upper)
 
     evolved = ~snapshot.frozen
@@ -166,10 +182,246 @@ def compare_sod(
     )
 
 
+@dataclass
+class BinnedProfiles:
+    """Mean particle values in radial bins [edges[i], edges[i+1]).
+
+    ``means`` maps a profile's name to its per-bin mean; bins without
+    particles hold NaN.
+    """
+
+    edges: np.ndarray
+    counts: np.ndarray
+    means: Dict[str, np.ndarray]
+
+    @property
+    def centres(self) -> np.ndarray:
+        return 0.5 * (self.edges[:-1] + self.edges[1:])
+
+    @property
+    def width(self) -> float:
+        return float(self.edges[1] - self.edges[0])
+
+
+@dataclass
+class BlastComparison(Comparison):
+    """A blast-wave snapshot against the Sedov-Taylor solution.
+
+    The inherited fields hold the particles' radius from the blast centre as
+    the coordinate and density, radial velocity and pressure as profiles.
+    ``shock_radius`` is the centre of the bin with the highest mean density,
+    ``peak_density`` that mean; ``energy_error`` is the relative change of
+    the total energy logged in conserved.csv (None without a log).
+    """
+
+    dimension: int
+    octant: bool
+    centre: np.ndarray
+    solution: SedovSolution
+    binned: BinnedProfiles
+    shock_radius: float
+    shock_radius_exact: float
+    peak_density: float
+    energy_error: Optional[float]
+
+    @property
+    def shock_radius_error(self) -> float:
+        """(measured - exact) / exact: negative when the SPH shock lags."""
+        return (self.shock_radius - self.shock_radius_exact) / self.shock_radius_exact
+
+
+def radial_coordinates(
+    positions: np.ndarray, velocities: np.ndarray, centre: np.ndarray
+) -> Tuple[np.ndarray, np.ndarray]:
+    """Radius from ``centre`` and radial velocity v . r_hat of each particle.
+
+    Only as many components as ``centre`` has are used, so a 2D blast
+    ignores z.  A particle exactly at the centre has no radial direction and
+    gets radial velocity 0, the value of the exact solution there.
+    """
+    dimension = centre.size
+    offsets = positions[:, :dimension] - centre
+    radius = np.sqrt(np.sum(offsets**2, axis=1))
+    projected = np.sum(offsets * velocities[:, :dimension], axis=1)
+    radial_velocity = np.divide(
+        projected, radius, out=np.zeros_like(projected), where=radius > 0.0
+    )
+    return radius, radial_velocity
+
+
+def bin_radially(
+    radius: np.ndarray, fields: Dict[str, np.ndarray], width: float
+) -> BinnedProfiles:
+    """Mean of each field in bins of ``width`` from r = 0 past the largest radius."""
+    if not width > 0.0:
+        raise KilonovaError(f"radial bin width must be positive, got {width}")
+    count = int(np.floor(np.max(radius) / width)) + 1
+    edges = width * np.arange(count + 1)
+    index = np.minimum((radius / width).astype(np.int64), count - 1)
+    counts = np.bincount(index, minlength=count)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        means = {
+            name: np.bincount(index, weights=values, minlength=count) / counts
+            for name, values in fields.items()
+        }
+    return BinnedProfiles(edges=edges, counts=counts, means=means)
+
+
+def _blast_centre(snapshot: Snapshot, dimension: int, octant: bool) -> np.ndarray:
+    """The origin for an octant run (reflecting planes through it), else the box centre."""
+    if octant:
+        return np.zeros(dimension)
+    return 0.5 * np.asarray(snapshot.box_size[:dimension], dtype=float)
+
+
+def _default_bin_width(snapshot: Snapshot, dimension: int, octant: bool) -> float:
+    """0.0025 of the largest side of the full blast's domain.
+
+    An octant run's box is one 2^d-th of the domain it stands for, whose side
+    is twice the box's; measuring the bins against that domain bins an octant
+    run exactly as the mirrored full run.
+    """
+    side = float(np.max(snapshot.box_size[:dimension]))
+    if octant:
+        side *= 2.0
+    if not side > 0.0:
+        raise KilonovaError(f"{snapshot.path}: box lengths must be positive to bin radially")
+    return BLAST_BIN_FRACTION * side
+
+
+def energy_drift(directory: Path, time: float) -> Optional[float]:
+    """(E(t) - E(0)) / E(0) of total_energy in the run's conserved.csv.
+
+    E(t) is the last logged row at or before ``time`` (the last row when the
+    log has no time column).  None when there is no log, no total_energy
+    column, no row to use or a zero initial energy.
+    """
+    if not (Path(directory) / CONSERVED_LOG_NAME).is_file():
+        return None
+    log = read_conserved_log(directory)
+    energy = log.get("total_energy")
+    if energy is None or energy.size == 0:
+        return None
+    if "time" in log:
+        logged = np.flatnonzero(log["time"] <= time * (1.0 + 1e-12) + 1e-300)
+        if logged.size == 0:
+            return None
+        end = energy[logged[-1]]
+    else:
+        end = energy[-1]
+    start = energy[0]
+    if start == 0.0:
+        return None
+    return float((end - start) / start)
+
+
+def _blast_curve(radius: np.ndarray, shock_radius: float) -> np.ndarray:
+    """A grid from the centre past the particles, with the shock on it twice.
+
+    The shock radius appears as itself and as the next larger float, so the
+    drawn exact profile jumps vertically at the shock instead of along a
+    slanted segment.
+    """
+    outer = max(float(np.max(radius)), BLAST_REGION_FACTOR * shock_radius)
+    grid = np.linspace(0.0, outer, CURVE_POINTS)
+    jump = [shock_radius, np.nextafter(shock_radius, np.inf)]
+    return np.unique(np.concatenate([grid, jump]))
+
+
+def compare_sedov(
+    snapshot: Snapshot,
+    lower: Optional[float] = None,
+    upper: Optional[float] = None,
+    bin_width: Optional[float] = None,
+) -> BlastComparison:
+    """Sedov-Taylor blast in 2 or 3 dimensions (1 works too) against the exact solution.
+
+    The run's Problem parameters give E (of the full blast, per unit length
+    in 2D), rho0, P0 and whether it is an octant run (blast at the origin,
+    reflecting planes through it, holding E / 2^d).  The exact solution is
+    always the full blast of energy E.  ``lower``/``upper`` bound the radii
+    that enter the L1 errors (default r < 1.2 R_exact); ``bin_width`` the
+    radial bins (default 0.0025 of the full domain's largest side).
+    """
+    dimension = snapshot.parameter("Problem:dimension", type=int, default=snapshot.dimension)
+    if dimension not in (1, 2, 3):
+        raise KilonovaError(f"Problem:dimension must be 1, 2 or 3, got {dimension}")
+    if not snapshot.time > 0.0:
+        raise KilonovaError(
+            f"{snapshot.path}: the Sedov comparison needs t > 0, the snapshot is at t = "
+            f"{snapshot.time:g}"
+        )
+    octant = snapshot.parameter("Problem:octant", type=bool, default=False)
+    solution = SedovSolution(
+        dimension,
+        snapshot.parameter("EOS:gamma"),
+        energy=snapshot.parameter("Problem:energy", default=1.0),
+        density=snapshot.parameter("Problem:ambient_density", default=1.0),
+        ambient_pressure=snapshot.parameter("Problem:ambient_pressure", default=0.0),
+    )
+    shock_radius_exact = float(solution.shock_radius(snapshot.time))
+    if bin_width is None:
+        bin_width = _default_bin_width(snapshot, dimension, octant)
+
+    evolved = ~snapshot.frozen
+    if not np.any(evolved):
+        raise KilonovaError(f"{snapshot.path}: no evolved (non-frozen) particles")
+    centre = _blast_centre(snapshot, dimension, octant)
+    radius, radial_velocity = radial_coordinates(
+        snapshot.coordinates[evolved], snapshot.velocities[evolved], centre
+    )
+    region = (
+        -np.inf if lower is None else float(lower),
+        BLAST_REGION_FACTOR * shock_radius_exact if upper is None else float(upper),
+    )
+    if not region[0] < region[1]:
+        raise KilonovaError(f"empty comparison region: {region[0]} < r < {region[1]}")
+
+    curve_radius = _blast_curve(radius, shock_radius_exact)
+    particle_fields = {
+        "density": snapshot.density[evolved],
+        "radial_velocity": radial_velocity,
+        "pressure": snapshot.pressure[evolved],
+    }
+    labels = {"density": r"$\rho$", "radial_velocity": r"$v_r$", "pressure": r"$P$"}
+    exact_at_particles = solution.profiles(radius, snapshot.time)
+    exact_on_curve = solution.profiles(curve_radius, snapshot.time)
+    profiles = [
+        Profile(name, labels[name], values, at_particles, on_curve)
+        for (name, values), at_particles, on_curve in zip(
+            particle_fields.items(), exact_at_particles, exact_on_curve
+        )
+    ]
+
+    binned = bin_radially(radius, particle_fields, bin_width)
+    peak = int(np.nanargmax(binned.means["density"]))
+    return BlastComparison(
+        problem_type="sedov",
+        snapshot_path=snapshot.path,
+        time=snapshot.time,
+        coordinate_label="r",
+        coordinate=radius,
+        in_region=_select_region(radius, region),
+        region=region,
+        curve_coordinate=curve_radius,
+        profiles=profiles,
+        dimension=dimension,
+        octant=octant,
+        centre=centre,
+        solution=solution,
+        binned=binned,
+        shock_radius=float(binned.centres[peak]),
+        shock_radius_exact=shock_radius_exact,
+        peak_density=float(binned.means["density"][peak]),
+        energy_error=energy_drift(snapshot.path.parent, snapshot.time),
+    )
+
+
 ComparisonFunction = Callable[[Snapshot, Optional[float], Optional[float]], Comparison]
 
 COMPARISONS: Dict[str, ComparisonFunction] = {
     "sod": compare_sod,
+    "sedov": compare_sedov,
 }
 
 

@@ -1,5 +1,10 @@
 """Profile plots of a comparison: particles as dots, exact solution as a line.
 
+A blast wave gets one row of panels against radius, with the binned means
+that its shock radius and peak density come from and a line at the exact
+shock radius; the particles are subsampled, as a 3D run holds far more than
+a plot can show.
+
 Figures are drawn on matplotlib's Agg canvas directly rather than through
 pyplot, so the plots work without a display and never change the backend of
 a program (or notebook) that imports kilonova.
@@ -12,11 +17,14 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .comparison import Comparison
+from .comparison import BlastComparison, Comparison
 from .errors import KilonovaError
 
 PANEL_COLUMNS = 2
 PANEL_SIZE_INCHES = (5.0, 3.6)
+BLAST_PLOT_PARTICLES = 20000
+# Radii shown in a blast plot, in units of the exact shock radius (at most).
+BLAST_PLOT_EXTENT = 2.0
 
 
 def _title(comparison: Comparison) -> str:
@@ -59,11 +67,92 @@ def _draw_profile(axes, comparison: Comparison, profile) -> None:
     axes.set_ylabel(profile.label)
 
 
+def _blast_title(comparison: BlastComparison) -> str:
+    errors = ", ".join(
+        f"{profile.label} {comparison.l1[profile.name]:.3g}"
+        for profile in comparison.profiles
+    )
+    return (
+        f"{comparison.dimension}D Sedov: t = {comparison.time:.4g}, "
+        f"R = {comparison.shock_radius:.4g} (exact {comparison.shock_radius_exact:.4g}, "
+        f"error {100.0 * comparison.shock_radius_error:+.2f}%), "
+        f"peak $\\rho$ = {comparison.peak_density:.3g}\n"
+        f"L1 ({comparison.n_compared} particles, r < {comparison.region[1]:.3g}): {errors}"
+    )
+
+
+def _shown_particles(comparison: BlastComparison, extent: float) -> np.ndarray:
+    """Indices of at most BLAST_PLOT_PARTICLES particles with r <= extent.
+
+    A fixed random subset, so the plot is reproducible and, unlike a
+    stride, does not alias with a lattice.
+    """
+    shown = np.flatnonzero(comparison.coordinate <= extent)
+    if shown.size > BLAST_PLOT_PARTICLES:
+        generator = np.random.default_rng(0)
+        shown = np.sort(generator.choice(shown, BLAST_PLOT_PARTICLES, replace=False))
+    return shown
+
+
+def _plot_blast(comparison: BlastComparison, figure: Figure) -> None:
+    extent = min(
+        float(np.max(comparison.coordinate)),
+        BLAST_PLOT_EXTENT * comparison.shock_radius_exact,
+    )
+    shown = _shown_particles(comparison, extent)
+    binned = comparison.binned
+    filled = binned.counts > 0
+    panels = figure.subplots(1, len(comparison.profiles), squeeze=False).ravel()
+    for axes, profile in zip(panels, comparison.profiles):
+        axes.plot(
+            comparison.coordinate[shown],
+            profile.particle_values[shown],
+            linestyle="none",
+            marker=".",
+            markersize=1,
+            alpha=0.4,
+            color="tab:blue",
+            label="kilonova",
+        )
+        axes.plot(
+            binned.centres[filled],
+            binned.means[profile.name][filled],
+            color="tab:orange",
+            linewidth=1.2,
+            label=f"bin mean (width {binned.width:.3g})",
+        )
+        axes.plot(
+            comparison.curve_coordinate,
+            profile.exact_on_curve,
+            color="black",
+            linewidth=1.0,
+            label="exact",
+        )
+        axes.axvline(
+            comparison.shock_radius_exact, color="grey", linestyle=":", linewidth=0.8
+        )
+        axes.set_xlim(0.0, extent)
+        axes.set_xlabel("r")
+        axes.set_ylabel(profile.label)
+    panels[0].legend(loc="upper left", fontsize="small", markerscale=6)
+    figure.suptitle(_blast_title(comparison))
+
+
 def plot_comparison(comparison: Comparison, output) -> Path:
     """Write a PNG with one panel per compared quantity; returns its path."""
     output = Path(output)
     if not output.parent.is_dir():
         raise KilonovaError(f"cannot write {output}: no directory {output.parent}")
+
+    if isinstance(comparison, BlastComparison):
+        figure = Figure(
+            figsize=(PANEL_SIZE_INCHES[0] * len(comparison.profiles), PANEL_SIZE_INCHES[1] + 0.6),
+            layout="constrained",
+        )
+        FigureCanvasAgg(figure)
+        _plot_blast(comparison, figure)
+        figure.savefig(output, format="png", dpi=120)
+        return output
 
     rows = math.ceil(len(comparison.profiles) / PANEL_COLUMNS)
     figure = Figure(

@@ -23,7 +23,11 @@ struct Particles {
   std::vector<double> h;     // smoothing length
   std::vector<double> vsig;  // maximum signal velocity over neighbours
   std::vector<std::uint64_t> id;
-  std::vector<std::uint8_t> frozen;  // 1: boundary particle that keeps its state
+  std::vector<std::uint8_t> frozen;  // 1: not evolved (frozen layer, or mirror ghost)
+  // Mirror ghosts of reflecting walls: bit i of ghost_flip set = mirrored along
+  // axis i (0 for a real particle); ghost_source = slot of the real particle.
+  std::vector<std::uint8_t> ghost_flip;
+  std::vector<std::uint32_t> ghost_source;
 
   std::size_t size() const { return x.size(); }
 
@@ -31,14 +35,34 @@ struct Particles {
     for_each_field([n](auto& field) { field.resize(n); });
   }
 
-  // Reorders every field so that new slot i holds old slot order[i].
+  bool is_ghost(std::size_t a) const { return ghost_flip[a] != 0; }
+
+  // Reorders every field so that new slot i holds old slot order[i]; ghost
+  // sources follow their particles.
   void permute(const std::vector<std::uint32_t>& order) {
     for_each_field([&order](auto& field) {
       auto copy = field;
       for (std::size_t i = 0; i < order.size(); ++i) field[i] = copy[order[i]];
     });
+    std::vector<std::uint32_t> new_slot(order.size());
+    for (std::size_t i = 0; i < order.size(); ++i) new_slot[order[i]] = static_cast<std::uint32_t>(i);
+    for (auto& source : ghost_source) source = new_slot[source];
   }
 
+  // Keeps the slots for which keep(slot) is true, in order.
+  template <class Keep>
+  void compact(Keep&& keep) {
+    std::vector<std::uint32_t> kept;
+    for (std::size_t i = 0; i < size(); ++i)
+      if (keep(i)) kept.push_back(static_cast<std::uint32_t>(i));
+    if (kept.size() == size()) return;
+    for_each_field([&kept](auto& field) {
+      for (std::size_t i = 0; i < kept.size(); ++i) field[i] = field[kept[i]];
+      field.resize(kept.size());
+    });
+  }
+
+  // Particles evolved by the integrator (neither frozen nor ghosts).
   std::size_t count_active() const {
     return size() - std::accumulate(frozen.begin(), frozen.end(), std::size_t{0});
   }
@@ -46,7 +70,8 @@ struct Particles {
  private:
   template <class F>
   void for_each_field(F&& f) {
-    f(x), f(v), f(a), f(m), f(rho), f(u), f(du), f(P), f(cs), f(h), f(vsig), f(id), f(frozen);
+    f(x), f(v), f(a), f(m), f(rho), f(u), f(du), f(P), f(cs), f(h), f(vsig), f(id), f(frozen),
+        f(ghost_flip), f(ghost_source);
   }
 };
 

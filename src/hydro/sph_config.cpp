@@ -15,7 +15,7 @@ void declare_sph_parameters(ParameterSchema& schema) {
   schema.add(at_least(real_param("SPH", "beta", 2.0, "artificial viscosity beta"), 0.0));
   schema.add(greater_than(real_param("SPH", "epsilon", 0.01, "viscosity softening epsilon"), 0.0));
   schema.add(less_than(
-      greater_than(real_param("SPH", "h_tolerance", 1e-6, "relative tolerance of the h iteration"),
+      greater_than(real_param("SPH", "h_tolerance", 1e-10, "relative tolerance of the h iteration"),
                    0.0),
       0.1));
   schema.add(at_least(integer_param("SPH", "h_max_iterations", 50,

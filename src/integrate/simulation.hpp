@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "boundary/boundary.hpp"
+#include "boundary/ghosts.hpp"
 #include "core/error.hpp"
 #include "core/params.hpp"
 #include "eos/eos.hpp"
@@ -45,6 +46,7 @@ template <int D>
 ConservedQuantities conserved_quantities(const Particles<D>& p) {
   ConservedQuantities c;
   for (std::size_t a = 0; a < p.size(); ++a) {
+    if (p.is_ghost(a)) continue;
     const double m = p.m[a];
     c.mass += m;
     for (int i = 0; i < D; ++i) c.momentum[i] += m * p.v[a][i];
@@ -79,8 +81,7 @@ class Simulation {
           throw std::logic_error("initial conditions put a particle outside the box");
     mark_frozen_layers(p_, box_, boundary_, Kernel::support);
     t_ = time_.start_time;
-    rebuild_tree();
-    evaluate(p_.v, p_.u);
+    update_forces(0.0);
     check_periodic_reach(true);
     initial_ = conserved_quantities(p_);
   }
@@ -135,6 +136,11 @@ class Simulation {
   }
 
   const Particles<D>& particles() const { return p_; }
+  std::size_t real_count() const {
+    return p_.size() - static_cast<std::size_t>(
+                           std::count_if(p_.ghost_flip.begin(), p_.ghost_flip.end(),
+                                         [](std::uint8_t f) { return f != 0; }));
+  }
   double time() const { return t_; }
 
  private:
@@ -142,20 +148,53 @@ class Simulation {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
 
-  // Keeps particles in Morton order (memory locality) and rebuilds the tree.
-  void rebuild_tree() {
+  // Replaces the mirror ghosts, keeps particles in Morton order (memory
+  // locality) and rebuilds the tree.
+  void rebuild_tree(double ghost_margin) {
     const auto start = std::chrono::steady_clock::now();
+    remove_ghosts(p_);
+    ghost_reach_ = add_mirror_ghosts(p_, box_, boundary_, Kernel::support, ghost_margin);
     const auto order = Octree<D>::morton_order(p_.x, keys_);
     p_.permute(order);
     tree_.build(p_.x, keys_, box_);
     timers_.tree += seconds_since(start);
   }
 
-  // Density and h, then EOS, then forces, for the given velocities and energies.
-  void evaluate(const std::vector<Vec<D>>& velocity, const std::vector<double>& u) {
+  // v and u predicted half_dt ahead, for the force evaluation.
+  void predict(double half_dt) {
+    const std::size_t n = p_.size();
+    v_predicted_.resize(n), u_predicted_.resize(n);
+#pragma omp parallel for
+    for (std::size_t a = 0; a < n; ++a) {
+      const double half = p_.frozen[a] ? 0.0 : half_dt;
+      v_predicted_[a] = p_.v[a] + p_.a[a] * half;
+      u_predicted_[a] = p_.u[a] + half * p_.du[a];
+    }
+  }
+
+  // Ghosts, tree, prediction and force evaluation at the current positions;
+  // repeated with wider ghost layers if a kernel outgrew them.
+  void update_forces(double half_dt) {
+    double margin = 1.25;
+    for (int attempt = 0;; ++attempt) {
+      rebuild_tree(margin);
+      predict(half_dt);
+      if (evaluate(v_predicted_, u_predicted_)) return;
+      if (attempt == 5)
+        throw std::runtime_error("smoothing lengths outgrew the mirror ghosts of a wall");
+      margin *= 1.5;
+    }
+  }
+
+  // Density and h, then EOS, then forces, for the given velocities and
+  // energies (ghost entries are refreshed from their sources). False if a
+  // kernel reaches beyond the ghosts of a reflecting wall.
+  bool evaluate(std::vector<Vec<D>>& velocity, std::vector<double>& u) {
     auto start = std::chrono::steady_clock::now();
     const DensityStats density = compute_density<Kernel, D>(p_, tree_, sph_);
     h_iterations_ += density.h_iterations;
+    refresh_ghosts(p_, velocity, u);
+    if (!ghosts_cover_kernels(p_, box_, boundary_, ghost_reach_, Kernel::support)) return false;
     tree_.update_h_max(p_.h);
     eos_->pressure_and_sound_speed(p_.rho, u, p_.P, p_.cs);
     timers_.density += seconds_since(start);
@@ -163,31 +202,25 @@ class Simulation {
     const ForceStats forces = compute_forces<Kernel, D>(p_, velocity, tree_, sph_);
     last_forces_ = forces;
     timers_.forces += seconds_since(start);
+    return true;
   }
 
   void kick_drift_kick(double dt) {
     const auto start = std::chrono::steady_clock::now();
-    const std::size_t n = p_.size();
+    std::size_t n = p_.size();
 #pragma omp parallel for
     for (std::size_t a = 0; a < n; ++a) {
       if (p_.frozen[a]) continue;
       p_.v[a] += p_.a[a] * (0.5 * dt);
       p_.u[a] += 0.5 * dt * p_.du[a];
-      p_.x[a] = box_.wrap(p_.x[a] + p_.v[a] * dt);
+      Vec<D> x = p_.x[a] + p_.v[a] * dt;
+      reflect_at_walls(x, p_.v[a], box_, boundary_);
+      p_.x[a] = box_.wrap(x);
     }
     timers_.integrate += seconds_since(start);
-    rebuild_tree();
-
-    // Predict v and u at the end of the step for the force evaluation.
-    v_predicted_.resize(n), u_predicted_.resize(n);
-#pragma omp parallel for
-    for (std::size_t a = 0; a < n; ++a) {
-      const double half = p_.frozen[a] ? 0.0 : 0.5 * dt;
-      v_predicted_[a] = p_.v[a] + p_.a[a] * half;
-      u_predicted_[a] = p_.u[a] + half * p_.du[a];
-    }
-    evaluate(v_predicted_, u_predicted_);
+    update_forces(0.5 * dt);
     check_periodic_reach(false);
+    n = p_.size();
 
     const auto kick = std::chrono::steady_clock::now();
     long negative = 0;
@@ -236,16 +269,20 @@ class Simulation {
     s.kernel_name = std::string(Kernel::name);
     s.kernel_support = Kernel::support;
     s.parameters = params_.flattened();
-    const std::size_t n = p_.size();
-    s.coordinates.assign(3 * n, 0.0), s.velocities.assign(3 * n, 0.0);
-    for (std::size_t a = 0; a < n; ++a)
-      for (int i = 0; i < D; ++i)
-        s.coordinates[3 * a + i] = p_.x[a][i], s.velocities[3 * a + i] = p_.v[a][i];
-    s.masses = p_.m, s.density = p_.rho, s.internal_energy = p_.u, s.smoothing_length = p_.h;
-    s.pressure.resize(n), s.sound_speed.resize(n);
+    // Real particles only: ghosts are rebuilt from them.
+    for (std::size_t a = 0; a < p_.size(); ++a) {
+      if (p_.is_ghost(a)) continue;
+      for (int i = 0; i < 3; ++i) {
+        s.coordinates.push_back(i < D ? p_.x[a][i] : 0.0);
+        s.velocities.push_back(i < D ? p_.v[a][i] : 0.0);
+      }
+      s.masses.push_back(p_.m[a]), s.density.push_back(p_.rho[a]);
+      s.internal_energy.push_back(p_.u[a]), s.smoothing_length.push_back(p_.h[a]);
+      s.ids.push_back(p_.id[a]), s.frozen.push_back(p_.frozen[a]);
+    }
     // P and c_s of the synchronised state (the force evaluation used predicted u).
-    eos_->pressure_and_sound_speed(p_.rho, p_.u, s.pressure, s.sound_speed);
-    s.ids = p_.id, s.frozen = p_.frozen;
+    s.pressure.resize(s.size()), s.sound_speed.resize(s.size());
+    eos_->pressure_and_sound_speed(s.density, s.internal_energy, s.pressure, s.sound_speed);
     kilonova::write_snapshot(
         fmt::format("{}/snapshot_{:04d}.hdf5", output_.directory, snapshot_count_++), s);
     timers_.io += seconds_since(start);
@@ -256,7 +293,7 @@ class Simulation {
     const double done = (t_ - time_.start_time) / (time_.end_time - time_.start_time);
     const ConservedQuantities c = conserved_quantities(p_);
     fmt::print("step {:6d}  t {:.6e}  dt {:.3e}  N {}  wall {:.2f}s  ETA {:.1f}s  dE/E {:+.2e}\n",
-               step_, t_, dt, p_.size(), wall, done > 0 ? wall * (1.0 - done) / done : 0.0,
+               step_, t_, dt, real_count(), wall, done > 0 ? wall * (1.0 - done) / done : 0.0,
                (c.total() - initial_.total()) / initial_.total());
   }
 
@@ -283,6 +320,7 @@ class Simulation {
   Box<D> box_;
   Octree<D> tree_;
   std::vector<std::uint64_t> keys_;
+  GhostReach ghost_reach_;
   std::vector<Vec<D>> v_predicted_;
   std::vector<double> u_predicted_;
   double t_ = 0.0;

@@ -43,7 +43,7 @@ bool should_freeze(const Particles<D>& p, std::size_t a, const Box<D>& box,
                    const BoundaryConfig& config) {
   const double width = config.frozen_width > 0.0 ? config.frozen_width : 1.1 * support * p.h[a];
   for (int i = 0; i < D; ++i) {
-    if (config.axis[i] != BoundaryKind::Frozen) continue;
+    if (config.face[i][lower] != BoundaryKind::Frozen) continue;
     const double to_face = std::min(p.x[a][i], box.length[i] - p.x[a][i]);
     if (to_face < width) return true;
   }
@@ -64,7 +64,7 @@ void check_frozen(const BoundaryConfig& config, unsigned seed) {
   }
   EXPECT_EQ(p.count_active(), p.size() - expected_frozen);
   bool any_frozen_axis = false;
-  for (int i = 0; i < D; ++i) any_frozen_axis |= config.axis[i] == BoundaryKind::Frozen;
+  for (int i = 0; i < D; ++i) any_frozen_axis |= config.face[i][lower] == BoundaryKind::Frozen;
   if (any_frozen_axis)
     EXPECT_GT(frozen, 0u);  // the test must exercise something
   else
@@ -74,7 +74,7 @@ void check_frozen(const BoundaryConfig& config, unsigned seed) {
 
 BoundaryConfig config_of(BoundaryKind x, BoundaryKind y, BoundaryKind z, double width = 0.0) {
   BoundaryConfig config;
-  config.axis = {x, y, z};
+  config.set_axis(0, x), config.set_axis(1, y), config.set_axis(2, z);
   config.frozen_width = width;
   return config;
 }
@@ -180,7 +180,8 @@ TEST(Boundary, MakeBoxSetsPeriodicityPerAxis) {
 
 TEST(Boundary, DefaultConfigIsPeriodicWithPerParticleWidth) {
   const BoundaryConfig config;
-  for (K kind : config.axis) EXPECT_EQ(kind, K::Periodic);
+  for (const auto& faces : config.face)
+    for (K kind : faces) EXPECT_EQ(kind, K::Periodic);
   EXPECT_EQ(config.frozen_width, 0.0);
 }
 
