@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "app/configuration.hpp"
+#include "app/lattice_report.hpp"
 #include "app/run.hpp"
 #include "core/error.hpp"
 #include "kilonova/version.hpp"
@@ -20,6 +21,9 @@ usage:
   kilonova run FILE.yaml [-P Section:key=value ...] [--quiet]
   kilonova parameters FILE.yaml [-P Section:key=value ...]
       print every parameter of the run, defaults filled in, as YAML
+  kilonova lattice [--dimension D] [--n N] [--type cubic|hexagonal|close_packed]
+                   [--kernel K] [--eta ETA]
+      summation-density error of the initial lattices in a periodic unit box
   kilonova --help | --version
 
 A parameter file has the sections Problem, SPH, EOS, Boundary, TimeIntegration
@@ -58,6 +62,8 @@ CommandLine parse_command_line(int argc, char** argv) {
 }
 
 int run(int argc, char** argv) {
+  if (argc >= 2 && std::string(argv[1]) == "lattice")
+    return kilonova::run_lattice_report(std::vector<std::string>(argv + 2, argv + argc));
   const CommandLine cl = parse_command_line(argc, argv);
   if (cl.command == "--help" || cl.command == "-h" || cl.command == "help") {
     std::fputs(usage, stdout);
@@ -69,7 +75,7 @@ int run(int argc, char** argv) {
   }
   if (cl.command != "run" && cl.command != "parameters")
     throw kilonova::InputError("unknown command '" + cl.command +
-                               "'; allowed: run, parameters, --help, --version");
+                               "'; allowed: run, parameters, lattice, --help, --version");
   if (cl.file.empty()) throw kilonova::InputError(cl.command + ": expects a parameter file");
   const kilonova::Parameters params = kilonova::load_parameters(cl.file, cl.overrides);
   if (cl.command == "parameters") {

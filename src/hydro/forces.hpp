@@ -26,6 +26,15 @@ inline double signal_velocity(double c_a, double c_b, double vr_over_r) {
   return c_a + c_b - 3.0 * std::min(0.0, vr_over_r);
 }
 
+// Artificial conductivity (Price 2008, JCP 227, 10040): du_a/dt gains
+// m_b alpha_u v_sig^u (u_a - u_b) / rho_ab * (r_ab . grad W) / r with
+// v_sig^u = sqrt(|P_a - P_b| / rho_ab); it smooths the thermal energy across
+// contacts and blast cores, and conserves energy pair by pair.
+inline double conductivity_factor(double m_b, double alpha_u, double u_a, double u_b, double P_a,
+                                  double P_b, double rho_bar) {
+  return m_b * alpha_u * std::sqrt(std::abs(P_a - P_b) / rho_bar) * (u_a - u_b) / rho_bar;
+}
+
 // Contribution of neighbour b to dv_a/dt (eq. 8, per unit grad W) and to du_a/dt (eq. 7).
 struct PairTerms {
   double acceleration_factor;  // dv_a/dt += -acceleration_factor * grad W
@@ -46,10 +55,11 @@ struct ForceStats {
 
 // Accelerations, du/dt and signal velocities of the active particles, from
 // positions, densities, pressures and sound speeds, and the given velocities
-// (the predicted ones in the leapfrog).
+// and energies (the predicted ones in the leapfrog).
 template <class Kernel, int D>
 ForceStats compute_forces(Particles<D>& p, const std::vector<Vec<D>>& velocity,
-                          const Octree<D>& tree, const SphConfig& config) {
+                          const std::vector<double>& u, const Octree<D>& tree,
+                          const SphConfig& config) {
   const std::size_t n = p.size();
   long interactions = 0;
   int max_neighbours = 0, min_neighbours = 1 << 30;
@@ -78,13 +88,18 @@ ForceStats compute_forces(Particles<D>& p, const std::vector<Vec<D>>& velocity,
                               const Vec<D> v_ab = v_a - velocity[b];
                               const double vr = dot(v_ab, r_ab);
                               const double rho_b = p.rho[b];
-                              const double viscosity = monaghan_viscosity(
-                                  vr, r2, h_bar, 0.5 * (c_a + p.cs[b]), 0.5 * (rho_a + rho_b),
-                                  config.alpha, config.beta, config.epsilon);
+                              const double rho_bar = 0.5 * (rho_a + rho_b);
+                              const double viscosity =
+                                  monaghan_viscosity(vr, r2, h_bar, 0.5 * (c_a + p.cs[b]), rho_bar,
+                                                     config.alpha, config.beta, config.epsilon);
                               const PairTerms t = newtonian_pair_terms(
                                   p.m[b], P_a_over_rho2, p.P[b] / (rho_b * rho_b), viscosity);
                               acc -= grad_w * t.acceleration_factor;
                               du += t.energy_factor * dot(v_ab, grad_w);
+                              if (config.conductivity > 0.0)
+                                du += conductivity_factor(p.m[b], config.conductivity, u[a], u[b],
+                                                          p.P[a], p.P[b], rho_bar) *
+                                      dot(r_ab, grad_w) / r;
                               vsig = std::max(vsig, signal_velocity(c_a, p.cs[b], vr / r));
                               ++neighbours;
                             });

@@ -9,10 +9,12 @@ class Parameters;
 
 struct SphConfig {
   std::string kernel = "M4";
-  double eta = 1.2;            // h = eta (m / rho)^(1/D)
-  double alpha = 1.0;          // Monaghan viscosity, linear term
-  double beta = 2.0;           // Monaghan viscosity, quadratic term
-  double epsilon = 0.01;       // mu_ab denominator softening, in units of h_ab^2
+  double eta = 1.2;    // h = eta (m / rho)^(1/D)
+  double alpha = 1.0;  // Monaghan viscosity, linear term
+  double beta = 2.0;   // Monaghan viscosity, quadratic term
+  double epsilon = 0.01;
+  double conductivity = 0.0;   // artificial conductivity alpha_u (0: off, as in the seed)       //
+                               // mu_ab denominator softening, in units of h_ab^2
   double h_tolerance = 1e-10;  // relative convergence of the h iteration (Newton: the
                                // returned h is then exact to round-off)
   int h_max_iterations = 50;

@@ -199,7 +199,7 @@ class Simulation {
     eos_->pressure_and_sound_speed(p_.rho, u, p_.P, p_.cs);
     timers_.density += seconds_since(start);
     start = std::chrono::steady_clock::now();
-    const ForceStats forces = compute_forces<Kernel, D>(p_, velocity, tree_, sph_);
+    const ForceStats forces = compute_forces<Kernel, D>(p_, velocity, u, tree_, sph_);
     last_forces_ = forces;
     timers_.forces += seconds_since(start);
     return true;

@@ -1,7 +1,10 @@
 #pragma once
-// Particle lattices for initial conditions.
+// Particle lattices for initial conditions: cubic, hexagonal (2D, triangular
+// packing) and hexagonal close-packed (3D), each tiling a periodic box exactly.
 #include <array>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "core/vec.hpp"
@@ -26,6 +29,69 @@ std::vector<Vec<D>> cubic_lattice(const Vec<D>& lo, const Vec<D>& spacing,
       x[i] = lo[i] + (static_cast<double>(index) + 0.5) * spacing[i];
     }
     points.push_back(x);
+  }
+  return points;
+}
+
+enum class LatticeKind { Cubic, Hexagonal, ClosePacked };
+
+inline const std::vector<std::string>& lattice_names() {
+  static const std::vector<std::string> names{"cubic", "hexagonal", "close_packed"};
+  return names;
+}
+
+inline LatticeKind lattice_kind(const std::string& name) {
+  if (name == "hexagonal") return LatticeKind::Hexagonal;
+  if (name == "close_packed") return LatticeKind::ClosePacked;
+  return LatticeKind::Cubic;
+}
+
+// The lattice of the given kind that tiles the box [0, L) exactly (so it is
+// continuous across periodic faces) with about `points_per_volume` points
+// per unit volume; spacings are stretched by at most a few per cent per axis
+// to make the counts whole (and even where the packing alternates rows).
+// Hexagonal is 2D only, close-packed 3D only.
+template <int D>
+std::vector<Vec<D>> fill_box(LatticeKind kind, const Vec<D>& box, double points_per_volume) {
+  auto count = [](double length, double spacing, long multiple) {
+    return std::max(multiple, multiple * std::lround(length / (spacing * multiple)));
+  };
+  if (kind == LatticeKind::Cubic) {
+    const double a = std::pow(1.0 / points_per_volume, 1.0 / D);
+    std::array<long, D> n;
+    Vec<D> spacing, lo;
+    for (int i = 0; i < D; ++i) n[i] = count(box[i], a, 1), spacing[i] = box[i] / n[i];
+    return cubic_lattice<D>(lo, spacing, n);
+  }
+  if (kind == LatticeKind::Hexagonal && D != 2)
+    throw std::invalid_argument("the hexagonal lattice is two-dimensional");
+  if (kind == LatticeKind::ClosePacked && D != 3)
+    throw std::invalid_argument("the close-packed lattice is three-dimensional");
+
+  std::vector<Vec<D>> points;
+  if constexpr (D == 2) {
+    // Rows along x a apart, rows sqrt(3)/2 a apart, alternate rows shifted a/2.
+    const double a = std::sqrt(2.0 / (std::sqrt(3.0) * points_per_volume));
+    const long nx = count(box[0], a, 1), ny = count(box[1], a * std::sqrt(3.0) / 2.0, 2);
+    const double ax = box[0] / nx, ay = box[1] / ny;
+    for (long j = 0; j < ny; ++j)
+      for (long i = 0; i < nx; ++i)
+        points.push_back(Vec<D>{{(i + 0.25 + 0.5 * (j % 2)) * ax, (j + 0.5) * ay}});
+  } else if constexpr (D == 3) {
+    // ABAB stacking of triangular layers sqrt(2/3) a apart; B layers shifted
+    // by (a/2, a/(2 sqrt 3)) in the plane.
+    const double a = std::cbrt(std::sqrt(2.0) / points_per_volume);
+    const long nx = count(box[0], a, 1), ny = count(box[1], a * std::sqrt(3.0) / 2.0, 2),
+               nz = count(box[2], a * std::sqrt(2.0 / 3.0), 2);
+    const double ax = box[0] / nx, ay = box[1] / ny, az = box[2] / nz;
+    for (long k = 0; k < nz; ++k)
+      for (long j = 0; j < ny; ++j)
+        for (long i = 0; i < nx; ++i) {
+          const double shift_x = 0.5 * (j % 2) + 0.5 * (k % 2);
+          const double x = std::fmod(i + 0.25 + shift_x, static_cast<double>(nx)) * ax;
+          const double y = (j + 0.25 + (k % 2) / 3.0) * ay;
+          points.push_back(Vec<D>{{x, y, (k + 0.5) * az}});
+        }
   }
   return points;
 }

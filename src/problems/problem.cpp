@@ -4,17 +4,19 @@
 
 #include "core/error.hpp"
 #include "core/params.hpp"
+#include "problems/sedov.hpp"
 #include "problems/sod.hpp"
 
 namespace kilonova {
 
 const std::vector<std::string>& problem_names() {
-  static const std::vector<std::string> names{"sod"};
+  static const std::vector<std::string> names{"sod", "sedov"};
   return names;
 }
 
 void declare_problem_parameters(const std::string& type, ParameterSchema& schema) {
   if (type == "sod") return declare_sod_parameters(schema);
+  if (type == "sedov") return declare_sedov_parameters(schema);
   throw std::logic_error("problem without parameters: " + type);
 }
 
@@ -23,6 +25,7 @@ InitialConditions<D> make_initial_conditions(const Parameters& params, const Equ
                                              double eta) {
   const std::string& type = params.string("Problem", "type");
   if (type == "sod") return make_sod<D>(params, eos, eta);
+  if (type == "sedov") return make_sedov<D>(params, eos, eta);
   throw std::logic_error("problem without initial conditions: " + type);
 }
 

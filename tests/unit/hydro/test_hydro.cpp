@@ -98,7 +98,7 @@ void check_conservation() {
   g.tree.update_h_max(g.p.h);
   IdealGas eos(5.0 / 3.0);
   eos.pressure_and_sound_speed(g.p.rho, g.p.u, g.p.P, g.p.cs);
-  compute_forces<CubicSplineM4, D>(g.p, g.p.v, g.tree, config);
+  compute_forces<CubicSplineM4, D>(g.p, g.p.v, g.p.u, g.tree, config);
   Vec<D> force{};
   double power = 0.0, scale = 0.0;
   for (std::size_t a = 0; a < g.p.size(); ++a) {
@@ -134,7 +134,7 @@ TEST(Forces, UniformStateHasNoPressureForce) {
   g.tree.update_h_max(g.p.h);
   IdealGas eos(1.4);
   eos.pressure_and_sound_speed(g.p.rho, g.p.u, g.p.P, g.p.cs);
-  compute_forces<CubicSplineM4, 2>(g.p, g.p.v, g.tree, config);
+  compute_forces<CubicSplineM4, 2>(g.p, g.p.v, g.p.u, g.tree, config);
   for (std::size_t a = 0; a < g.p.size(); ++a) {
     EXPECT_LT(norm(g.p.a[a]), 1e-10);
     EXPECT_NEAR(g.p.du[a], 0.0, 1e-12);

@@ -1,0 +1,25 @@
+# Sedov-Taylor blast wave in 2D (cylindrical; E per unit length): E = 1 released
+# in a balloon of radius 2h at the centre of the periodic unit square,
+# rho0 = 1, P0 = 1e-5, gamma = 5/3. Exact shock radius at t = 0.1: 0.3649.
+Problem:
+  type: sedov
+  dimension: 2
+  particles_per_side: 128
+  lattice: cubic
+  energy: 1.0
+  ambient_density: 1.0
+  ambient_pressure: 1.0e-5
+SPH:
+  kernel: M4
+  eta: 1.2
+EOS:
+  gamma: 1.6666666666666667
+Boundary:
+  x: periodic
+  y: periodic
+TimeIntegration:
+  end_time: 0.1
+Output:
+  directory: out/sedov2d
+  times: [0.05]
+  status_every: 50

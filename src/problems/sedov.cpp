@@ -1,0 +1,81 @@
+#include "problems/sedov.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "core/params.hpp"
+#include "eos/eos.hpp"
+#include "problems/lattice.hpp"
+
+namespace kilonova {
+
+void declare_sedov_parameters(ParameterSchema& schema) {
+  schema.add(greater_than(real_param("Problem", "energy", 1.0,
+                                     "blast energy E (per unit length in 2D) of the full blast"),
+                          0.0));
+  schema.add(greater_than(real_param("Problem", "ambient_density", 1.0, "rho0"), 0.0));
+  schema.add(greater_than(real_param("Problem", "ambient_pressure", 1e-5, "P0"), 0.0));
+  schema.add(greater_than(real_param("Problem", "box_size", 1.0, "side of the box"), 0.0));
+  schema.add(at_least(integer_param("Problem", "particles_per_side", 64,
+                                    "resolution: the box holds about this number to the D"),
+                      4));
+  schema.add(string_param("Problem", "lattice", "cubic",
+                          "particle lattice (hexagonal: 2D only, close_packed: 3D only)",
+                          lattice_names()));
+  schema.add(bool_param("Problem", "octant", false,
+                        "blast at the origin of a box with reflecting lower faces, holding "
+                        "E / 2^D; else at the centre of the box"));
+  schema.add(at_least(real_param("Problem", "balloon_radius", 0.0,
+                                 "radius r0 of the heated balloon; 0 = 2 h of the ambient gas"),
+                      0.0));
+}
+
+template <int D>
+InitialConditions<D> make_sedov(const Parameters& params, const EquationOfState& eos, double eta) {
+  const double side = params.real("Problem", "box_size");
+  const long per_side = params.integer("Problem", "particles_per_side");
+  const double rho0 = params.real("Problem", "ambient_density");
+  const bool octant = params.boolean("Problem", "octant");
+  const LatticeKind kind = lattice_kind(params.string("Problem", "lattice"));
+  if ((kind == LatticeKind::Hexagonal && D != 2) || (kind == LatticeKind::ClosePacked && D != 3))
+    params.fail("Problem", "lattice",
+                fmt::format("'{}' does not exist in {}D; allowed: cubic{}",
+                            params.string("Problem", "lattice"), D,
+                            D == 2 ? ", hexagonal" : (D == 3 ? ", close_packed" : "")));
+
+  InitialConditions<D> ic;
+  double volume = 1.0;
+  for (int i = 0; i < D; ++i) ic.box_length[i] = side, volume *= side;
+  const double number_density = std::pow(static_cast<double>(per_side) / side, D);
+  const std::vector<Vec<D>> points = fill_box<D>(kind, ic.box_length, number_density);
+  const double mass = rho0 * volume / static_cast<double>(points.size());
+  const double u0 = eos.internal_energy(rho0, params.real("Problem", "ambient_pressure"));
+  append_uniform_state<D>(ic.particles, points, mass, rho0, Vec<D>{}, u0, eta);
+
+  Vec<D> centre;
+  for (int i = 0; i < D; ++i) centre[i] = octant ? 0.0 : 0.5 * side;
+  const double spacing = std::pow(mass / rho0, 1.0 / D);
+  double r0 = params.real("Problem", "balloon_radius");
+  if (r0 == 0.0) r0 = 2.0 * eta * spacing;
+
+  // The balloon's particles share the blast energy (E / 2^D in the octant) as
+  // heat above the ambient, exactly, whatever the lattice puts inside r0.
+  Particles<D>& p = ic.particles;
+  double balloon_mass = 0.0;
+  for (std::size_t a = 0; a < p.size(); ++a)
+    if (norm(p.x[a] - centre) < r0) balloon_mass += p.m[a];
+  if (balloon_mass == 0.0)
+    params.fail("Problem", "balloon_radius",
+                fmt::format("holds no particle (r0 = {}, spacing {})", r0, spacing));
+  const double energy = params.real("Problem", "energy") / (octant ? std::pow(2.0, D) : 1.0);
+  for (std::size_t a = 0; a < p.size(); ++a)
+    if (norm(p.x[a] - centre) < r0) p.u[a] = u0 + energy / balloon_mass;
+  return ic;
+}
+
+template InitialConditions<1> make_sedov<1>(const Parameters&, const EquationOfState&, double);
+template InitialConditions<2> make_sedov<2>(const Parameters&, const EquationOfState&, double);
+template InitialConditions<3> make_sedov<3>(const Parameters&, const EquationOfState&, double);
+
+}  // namespace kilonova
