@@ -15,6 +15,8 @@ Problem:
 SPH:
   kernel: M4
   eta: 1.2
+  conductivity: 1.0      # artificial conductivity (Price 2008): without it the
+                         # unresolved blast core lags the shock (-4.9% at 32^3)
 EOS:
   gamma: 1.6666666666666667
 Boundary:

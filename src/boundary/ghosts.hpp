@@ -58,6 +58,7 @@ GhostReach add_mirror_ghosts(Particles<D>& p, const Box<D>& box, const BoundaryC
         p.ghost_source[g] = static_cast<std::uint32_t>(s);
         p.v[g] = mirrored(p.v[s], p.ghost_flip[g]);
         p.m[g] = p.m[s], p.h[g] = p.h[s], p.rho[g] = p.rho[s], p.u[g] = p.u[s];
+        p.omega[g] = p.omega[s];
         p.P[g] = p.P[s], p.cs[g] = p.cs[s];
         p.id[g] = 0;
         p.frozen[g] = 1;
@@ -94,7 +95,7 @@ void refresh_ghosts(Particles<D>& p, std::vector<Vec<D>>& velocity, std::vector<
   for (std::size_t g = 0; g < p.size(); ++g) {
     if (!p.is_ghost(g)) continue;
     const std::size_t s = p.ghost_source[g];
-    p.h[g] = p.h[s], p.rho[g] = p.rho[s];
+    p.h[g] = p.h[s], p.rho[g] = p.rho[s], p.omega[g] = p.omega[s];
     velocity[g] = mirrored(velocity[s], p.ghost_flip[g]);
     u[g] = u[s];
   }

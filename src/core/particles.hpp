@@ -11,17 +11,18 @@ namespace kilonova {
 
 template <int D>
 struct Particles {
-  std::vector<Vec<D>> x;     // position
-  std::vector<Vec<D>> v;     // velocity
-  std::vector<Vec<D>> a;     // acceleration
-  std::vector<double> m;     // mass
-  std::vector<double> rho;   // density
-  std::vector<double> u;     // specific internal energy
-  std::vector<double> du;    // du/dt
-  std::vector<double> P;     // pressure
-  std::vector<double> cs;    // sound speed
-  std::vector<double> h;     // smoothing length
-  std::vector<double> vsig;  // maximum signal velocity over neighbours
+  std::vector<Vec<D>> x;      // position
+  std::vector<Vec<D>> v;      // velocity
+  std::vector<Vec<D>> a;      // acceleration
+  std::vector<double> m;      // mass
+  std::vector<double> rho;    // density
+  std::vector<double> u;      // specific internal energy
+  std::vector<double> du;     // du/dt
+  std::vector<double> P;      // pressure
+  std::vector<double> cs;     // sound speed
+  std::vector<double> h;      // smoothing length
+  std::vector<double> omega;  // grad-h factor 1 + h/(D rho) drho/dh (1 for frozen particles)
+  std::vector<double> vsig;   // maximum signal velocity over neighbours
   std::vector<std::uint64_t> id;
   std::vector<std::uint8_t> frozen;  // 1: not evolved (frozen layer, or mirror ghost)
   // Mirror ghosts of reflecting walls: bit i of ghost_flip set = mirrored along
@@ -45,7 +46,8 @@ struct Particles {
       for (std::size_t i = 0; i < order.size(); ++i) field[i] = copy[order[i]];
     });
     std::vector<std::uint32_t> new_slot(order.size());
-    for (std::size_t i = 0; i < order.size(); ++i) new_slot[order[i]] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < order.size(); ++i)
+      new_slot[order[i]] = static_cast<std::uint32_t>(i);
     for (auto& source : ghost_source) source = new_slot[source];
   }
 
@@ -70,8 +72,8 @@ struct Particles {
  private:
   template <class F>
   void for_each_field(F&& f) {
-    f(x), f(v), f(a), f(m), f(rho), f(u), f(du), f(P), f(cs), f(h), f(vsig), f(id), f(frozen),
-        f(ghost_flip), f(ghost_source);
+    f(x), f(v), f(a), f(m), f(rho), f(u), f(du), f(P), f(cs), f(h), f(omega), f(vsig), f(id),
+        f(frozen), f(ghost_flip), f(ghost_source);
   }
 };
 

@@ -19,6 +19,7 @@ namespace kilonova {
 struct SmoothingLengthSolution {
   double h = 0.0;
   double rho = 0.0;
+  double omega = 1.0;  // 1 + h/(D rho) drho/dh at the solution (grad-h factor)
   int iterations = 0;
   bool converged = false;
   bool radius_too_small = false;  // the root lies beyond the candidates' radius
@@ -79,6 +80,7 @@ SmoothingLengthSolution solve_smoothing_length(double m_a, double eta, double h_
     if (std::abs(h_new - h) <= tolerance * h) {
       out.h = h_new;
       density_sum<Kernel, D>(h_new, r, m, n, out.rho, drho_dh);
+      out.omega = 1.0 + h_new / (D * out.rho) * drho_dh;
       out.converged = true;
       return out;
     }
@@ -134,6 +136,7 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
       }
       p.h[a] = s.h;
       p.rho[a] = s.rho;
+      p.omega[a] = s.omega;
     }
   }
   if (failed_id >= 0)

@@ -1,6 +1,7 @@
 #pragma once
 // Newtonian SPH momentum and energy equations with Monaghan artificial
-// viscosity (seed eqs. 7-9), pair kernel gradients at h_ab = (h_a + h_b)/2.
+// viscosity (seed eqs. 7-9), pair kernel gradients at h_ab = (h_a + h_b)/2;
+// optionally with the grad-h correction terms.
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -35,16 +36,24 @@ inline double conductivity_factor(double m_b, double alpha_u, double u_a, double
   return m_b * alpha_u * std::sqrt(std::abs(P_a - P_b) / rho_bar) * (u_a - u_b) / rho_bar;
 }
 
-// Contribution of neighbour b to dv_a/dt (eq. 8, per unit grad W) and to du_a/dt (eq. 7).
-struct PairTerms {
-  double acceleration_factor;  // dv_a/dt += -acceleration_factor * grad W
-  double energy_factor;        // du_a/dt += energy_factor * v_ab . grad W
+// The pair's pressure and viscosity terms (seed eqs. 7-8), in the form that
+// also holds the grad-h correction (Price 2012, JCP 231, 759, eqs. 84-85):
+//   dv_a/dt -= m_b [P_a/(Omega_a rho_a^2) g_a + P_b/(Omega_b rho_b^2) g_b + Pi g],
+//   du_a/dt += m_b [P_a/(Omega_a rho_a^2) v_ab.g_a + Pi/2 v_ab.g],
+// with g_x = grad W(r_ab, h_x) and g = grad W(r_ab, (h_a + h_b)/2). Without
+// grad-h, Omega = 1 and g_a = g_b = g: exactly the seed's equations.
+template <int D>
+struct PairForce {
+  Vec<D> acceleration;
+  double energy_rate;
 };
 
-inline PairTerms newtonian_pair_terms(double m_b, double P_a_over_rho2, double P_b_over_rho2,
-                                      double viscosity) {
-  return {m_b * (P_a_over_rho2 + P_b_over_rho2 + viscosity),
-          m_b * (P_a_over_rho2 + 0.5 * viscosity)};
+template <int D>
+inline PairForce<D> pair_force(double m_b, double pressure_term_a, double pressure_term_b,
+                               double viscosity, const Vec<D>& v_ab, const Vec<D>& grad_a,
+                               const Vec<D>& grad_b, const Vec<D>& grad_bar) {
+  return {-m_b * (grad_a * pressure_term_a + grad_b * pressure_term_b + grad_bar * viscosity),
+          m_b * (pressure_term_a * dot(v_ab, grad_a) + 0.5 * viscosity * dot(v_ab, grad_bar))};
 }
 
 struct ForceStats {
@@ -73,36 +82,42 @@ ForceStats compute_forces(Particles<D>& p, const std::vector<Vec<D>>& velocity,
       continue;
     }
     const double h_a = p.h[a], rho_a = p.rho[a], c_a = p.cs[a];
-    const double P_a_over_rho2 = p.P[a] / (rho_a * rho_a);
+    const double pressure_term_a = p.P[a] / (p.omega[a] * rho_a * rho_a);
     const Vec<D> v_a = velocity[a];
+    const double support2 = Kernel::support * Kernel::support;
     Vec<D> acc{};
     double du = 0.0, vsig = c_a;
     int neighbours = 0;
-    tree.for_each_neighbour(p.x, p.x[a], Kernel::support * h_a, true, Kernel::support,
-                            [&](std::uint32_t b, const Vec<D>& r_ab, double r2) {
-                              if (b == a) return;
-                              const double h_bar = 0.5 * (h_a + p.h[b]);
-                              if (r2 >= Kernel::support * Kernel::support * h_bar * h_bar) return;
-                              const double r = std::sqrt(r2);
-                              const Vec<D> grad_w = r_ab * (kernel_dr<Kernel, D>(r, h_bar) / r);
-                              const Vec<D> v_ab = v_a - velocity[b];
-                              const double vr = dot(v_ab, r_ab);
-                              const double rho_b = p.rho[b];
-                              const double rho_bar = 0.5 * (rho_a + rho_b);
-                              const double viscosity =
-                                  monaghan_viscosity(vr, r2, h_bar, 0.5 * (c_a + p.cs[b]), rho_bar,
-                                                     config.alpha, config.beta, config.epsilon);
-                              const PairTerms t = newtonian_pair_terms(
-                                  p.m[b], P_a_over_rho2, p.P[b] / (rho_b * rho_b), viscosity);
-                              acc -= grad_w * t.acceleration_factor;
-                              du += t.energy_factor * dot(v_ab, grad_w);
-                              if (config.conductivity > 0.0)
-                                du += conductivity_factor(p.m[b], config.conductivity, u[a], u[b],
-                                                          p.P[a], p.P[b], rho_bar) *
-                                      dot(r_ab, grad_w) / r;
-                              vsig = std::max(vsig, signal_velocity(c_a, p.cs[b], vr / r));
-                              ++neighbours;
-                            });
+    tree.for_each_neighbour(
+        p.x, p.x[a], Kernel::support * h_a, true, Kernel::support,
+        [&](std::uint32_t b, const Vec<D>& r_ab, double r2) {
+          if (b == a) return;
+          const double h_b = p.h[b], h_bar = 0.5 * (h_a + h_b);
+          const double reach = config.grad_h ? std::max(h_a, h_b) : h_bar;
+          if (r2 >= support2 * reach * reach) return;
+          const double r = std::sqrt(r2);
+          const Vec<D> r_hat = r_ab * (1.0 / r);
+          const Vec<D> grad_bar = r_hat * kernel_dr<Kernel, D>(r, h_bar);
+          const Vec<D> grad_a = config.grad_h ? r_hat * kernel_dr<Kernel, D>(r, h_a) : grad_bar;
+          const Vec<D> grad_b = config.grad_h ? r_hat * kernel_dr<Kernel, D>(r, h_b) : grad_bar;
+          const Vec<D> v_ab = v_a - velocity[b];
+          const double vr = dot(v_ab, r_ab);
+          const double rho_b = p.rho[b];
+          const double rho_bar = 0.5 * (rho_a + rho_b);
+          const double viscosity = monaghan_viscosity(vr, r2, h_bar, 0.5 * (c_a + p.cs[b]), rho_bar,
+                                                      config.alpha, config.beta, config.epsilon);
+          const PairForce<D> f =
+              pair_force<D>(p.m[b], pressure_term_a, p.P[b] / (p.omega[b] * rho_b * rho_b),
+                            viscosity, v_ab, grad_a, grad_b, grad_bar);
+          acc += f.acceleration;
+          du += f.energy_rate;
+          if (config.conductivity > 0.0)
+            du += conductivity_factor(p.m[b], config.conductivity, u[a], u[b], p.P[a], p.P[b],
+                                      rho_bar) *
+                  dot(r_hat, grad_bar);
+          vsig = std::max(vsig, signal_velocity(c_a, p.cs[b], vr / r));
+          ++neighbours;
+        });
     p.a[a] = acc;
     p.du[a] = du;
     p.vsig[a] = vsig;

@@ -14,6 +14,9 @@ void declare_sph_parameters(ParameterSchema& schema) {
   schema.add(at_least(real_param("SPH", "alpha", 1.0, "artificial viscosity alpha"), 0.0));
   schema.add(at_least(real_param("SPH", "beta", 2.0, "artificial viscosity beta"), 0.0));
   schema.add(greater_than(real_param("SPH", "epsilon", 0.01, "viscosity softening epsilon"), 0.0));
+  schema.add(bool_param("SPH", "grad_h", false,
+                        "grad-h correction terms in the force and energy equations "
+                        "(Price 2012); the seed's equations have none"));
   schema.add(at_most(at_least(real_param("SPH", "conductivity", 0.0,
                                          "artificial conductivity alpha_u (Price 2008); 0 = off"),
                               0.0),
@@ -39,6 +42,7 @@ SphConfig read_sph_config(const Parameters& params) {
   config.beta = params.real("SPH", "beta");
   config.epsilon = params.real("SPH", "epsilon");
   config.conductivity = params.real("SPH", "conductivity");
+  config.grad_h = params.boolean("SPH", "grad_h");
   config.h_tolerance = params.real("SPH", "h_tolerance");
   config.h_max_iterations = static_cast<int>(params.integer("SPH", "h_max_iterations"));
   return config;

@@ -13,6 +13,7 @@ struct SphConfig {
   double alpha = 1.0;  // Monaghan viscosity, linear term
   double beta = 2.0;   // Monaghan viscosity, quadratic term
   double epsilon = 0.01;
+  bool grad_h = false;         // grad-h correction terms (Price 2012); off in the seed
   double conductivity = 0.0;   // artificial conductivity alpha_u (0: off, as in the seed)       //
                                // mu_ab denominator softening, in units of h_ab^2
   double h_tolerance = 1e-10;  // relative convergence of the h iteration (Newton: the

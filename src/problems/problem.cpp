@@ -44,6 +44,7 @@ void append_uniform_state(Particles<D>& p, const std::vector<Vec<D>>& positions,
     p.rho[a] = density;
     p.u[a] = internal_energy;
     p.h[a] = h;
+    p.omega[a] = 1.0;
     p.id[a] = a + 1;
     p.frozen[a] = 0;
   }

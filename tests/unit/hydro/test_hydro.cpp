@@ -91,9 +91,8 @@ TEST(Density, ReportsWhenTheRootLiesBeyondTheCandidates) {
 }
 
 template <int D>
-void check_conservation() {
+void check_conservation(const SphConfig& config) {
   Gas<D> g = jittered_gas<D>(D == 1 ? 64 : (D == 2 ? 20 : 9), 0.25, 11);
-  SphConfig config;
   compute_density<CubicSplineM4, D>(g.p, g.tree, config);
   g.tree.update_h_max(g.p.h);
   IdealGas eos(5.0 / 3.0);
@@ -111,9 +110,34 @@ void check_conservation() {
 }
 
 TEST(Forces, ConserveMomentumAndEnergyExactly) {
-  check_conservation<1>();
-  check_conservation<2>();
-  check_conservation<3>();
+  SphConfig seed, corrected;
+  corrected.grad_h = true;
+  corrected.conductivity = 1.0;
+  for (const SphConfig& config : {seed, corrected}) {
+    check_conservation<1>(config);
+    check_conservation<2>(config);
+    check_conservation<3>(config);
+  }
+}
+
+TEST(Density, GradHFactorIsTheDerivativeOfTheSummation) {
+  // Omega = 1 + h/(D rho) drho/dh, checked against a finite difference of the sum.
+  Gas<3> g = jittered_gas<3>(8, 0.3, 2);
+  SphConfig config;
+  compute_density<CubicSplineM4, 3>(g.p, g.tree, config);
+  for (std::size_t a = 0; a < g.p.size(); a += 37) {
+    auto rho_at = [&](double h) {
+      double rho = 0.0;
+      for (std::size_t b = 0; b < g.p.size(); ++b)
+        rho += g.p.m[b] *
+               kernel_value<CubicSplineM4, 3>(norm(g.box.separation(g.p.x[a], g.p.x[b])), h);
+      return rho;
+    };
+    const double h = g.p.h[a], dh = 1e-6 * h;
+    const double drho_dh = (rho_at(h + dh) - rho_at(h - dh)) / (2 * dh);
+    EXPECT_NEAR(g.p.omega[a], 1.0 + h / (3.0 * g.p.rho[a]) * drho_dh, 1e-6);
+    EXPECT_GT(g.p.omega[a], 0.0);
+  }
 }
 
 TEST(Forces, ViscosityActsOnlyOnApproachingPairs) {
