@@ -12,6 +12,8 @@ Problem:
 SPH:
   kernel: M4
   eta: 1.2
+  grad_h: true           # grad-h terms (Price 2012): h varies by an order of
+                         # magnitude across the blast
   conductivity: 1.0      # artificial conductivity (Price 2008): without it the
                          # unresolved blast core lags the shock (-4.9% at 32^3)
 EOS:

@@ -49,6 +49,17 @@ def sod_cases(quick: bool):
         yield "sod3d", "3D, M4, eta 1.2, 100/unit length, width 0.14", ["SPH:eta=1.2"], False
 
 
+def sedov_cases(quick: bool):
+    yield "sedov3d", "3D, M4, η 1.2, 32³", ["Problem:particles_per_side=32"], True
+    yield "sedov2d", "2D, M4, η 1.2, 64²", ["Problem:particles_per_side=64"], False
+    yield "sedov2d", "2D, M4, η 1.2, 128²", [], True
+    if not quick:
+        yield "sedov3d", "3D, M4, η 1.2, 64³", [], True
+        yield "sedov_octant", "3D octant, M4, η 1.2, 32³ (the 64³ spacing)", [], False
+        yield "sedov3d", "3D, Wendland C4, η 1.5, 64³", ["SPH:kernel=WendlandC4",
+                                                        "SPH:eta=0"], True
+
+
 def conservation_cases():
     yield "1D periodic tube, 800/unit length", ["Boundary:x=periodic"]
     yield "2D periodic box, 200/unit length", ["Boundary:x=periodic", "Problem:dimension=2",
@@ -98,6 +109,17 @@ def main() -> int:
                 plot_comparison(comparison, figure)
             rows.append((label, comparison, seconds, figure))
             print(f"{label}: L1(rho) = {comparison.l1['density']:.5f}", file=sys.stderr)
+        blasts = []
+        for index, (problem, label, overrides, plot) in enumerate(sedov_cases(args.quick)):
+            directory = Path(scratch) / f"blast{index}"
+            seconds = run(problem, directory, overrides)
+            comparison = compare_snapshot(read_snapshot(find_snapshot(directory)))
+            figure = None
+            if plot:
+                figure = FIGURES / f"{problem}_{index}.png"
+                plot_comparison(comparison, figure)
+            blasts.append((label, comparison, seconds, figure))
+            print(f"{label}: R error = {comparison.shock_radius_error:+.4f}", file=sys.stderr)
         conservation = []
         for index, (label, overrides) in enumerate(conservation_cases()):
             directory = Path(scratch) / f"periodic{index}"
@@ -128,8 +150,26 @@ def main() -> int:
               "| run | max relative energy drift | max ‖Σ m v‖ / Σ m‖v‖ |", "|---|---|---|"]
     for label, energy, momentum in conservation:
         lines.append(f"| {label} | {energy:.2e} | {momentum:.2e} |")
-    lines += ["", "Targets: energy 1e-4, momentum 1e-12.", ""]
-    for label, _, _, figure in rows:
+    lines += ["", "Targets: energy 1e-4, momentum 1e-12.", "",
+              "## Sedov–Taylor blast wave (γ = 5/3, E = 1, ρ0 = 1, P0 = 1e-5, t = 0.1)", "",
+              "Exact solution: Kamm & Timmes (2007), `kilonova.sedov`. Shock radius = centre of "
+              "the radial bin (width 0.0025) with the largest mean density; L1 over the "
+              "particles with r < 1.2 R; energy error = relative drift of the total energy. "
+              "E released in a balloon of radius 2h; artificial conductivity α_u = 1 "
+              "(problems/sedov*.yaml), α = 1, β = 2, CFL 0.3, global time step.", "",
+              "| run | N | R | R exact | R error | peak ρ | L1(ρ) | L1(v_r) | L1(P) | "
+              "energy error | wall (s) |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for label, c, seconds, _ in blasts:
+        l1 = c.l1
+        lines.append(f"| {label} | {c.n_compared} | {c.shock_radius:.5f} | "
+                     f"{c.shock_radius_exact:.5f} | {100 * c.shock_radius_error:+.2f}% | "
+                     f"{c.peak_density:.3f} | {l1['density']:.4f} | {l1['radial_velocity']:.4f} | "
+                     f"{l1['pressure']:.4f} | {c.energy_error:+.2e} | {seconds:.0f} |")
+    lines += ["", "Targets (issue 3): 3D 64³ R within 1.5%, peak ≥ 2.6 (M4), L1(ρ) ≤ 0.10, "
+              "energy within 1e-3; 32³ R within 3%; 2D 128² R within 1.5%; the octant "
+              "reproduces the full box.", ""]
+    for label, _, _, figure in rows + blasts:
         if figure:
             lines += [f"### {label}", "", f"![{label}](figures/{figure.name})", ""]
     args.output.write_text("\n".join(lines))
