@@ -90,6 +90,23 @@ def machine_description() -> str:
     return platform.machine()
 
 
+def run_and_compare(cases, scratch: Path):
+    """Runs each (problem, label, overrides, plot) case and compares its last
+    snapshot with the exact solution; returns (label, comparison, seconds, figure)."""
+    results = []
+    for index, (problem, label, overrides, plot) in enumerate(cases):
+        directory = scratch / f"run{index}"
+        seconds = run(problem, directory, overrides)
+        comparison = compare_snapshot(read_snapshot(find_snapshot(directory)))
+        figure = None
+        if plot:
+            figure = FIGURES / f"{problem}_{index}.png"
+            plot_comparison(comparison, figure)
+        results.append((label, comparison, seconds, figure))
+        print(f"{label}: L1(rho) = {comparison.l1['density']:.5f}", file=sys.stderr)
+    return results
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer, smaller runs")
@@ -97,29 +114,9 @@ def main() -> int:
     args = parser.parse_args()
     FIGURES.mkdir(parents=True, exist_ok=True)
 
-    rows = []
     with tempfile.TemporaryDirectory() as scratch:
-        for index, (problem, label, overrides, plot) in enumerate(sod_cases(args.quick)):
-            directory = Path(scratch) / f"run{index}"
-            seconds = run(problem, directory, overrides)
-            comparison = compare_snapshot(read_snapshot(find_snapshot(directory)))
-            figure = None
-            if plot:
-                figure = FIGURES / f"{problem}_{index}.png"
-                plot_comparison(comparison, figure)
-            rows.append((label, comparison, seconds, figure))
-            print(f"{label}: L1(rho) = {comparison.l1['density']:.5f}", file=sys.stderr)
-        blasts = []
-        for index, (problem, label, overrides, plot) in enumerate(sedov_cases(args.quick)):
-            directory = Path(scratch) / f"blast{index}"
-            seconds = run(problem, directory, overrides)
-            comparison = compare_snapshot(read_snapshot(find_snapshot(directory)))
-            figure = None
-            if plot:
-                figure = FIGURES / f"{problem}_{index}.png"
-                plot_comparison(comparison, figure)
-            blasts.append((label, comparison, seconds, figure))
-            print(f"{label}: R error = {comparison.shock_radius_error:+.4f}", file=sys.stderr)
+        rows = run_and_compare(sod_cases(args.quick), Path(scratch) / "sod")
+        blasts = run_and_compare(sedov_cases(args.quick), Path(scratch) / "sedov")
         conservation = []
         for index, (label, overrides) in enumerate(conservation_cases()):
             directory = Path(scratch) / f"periodic{index}"

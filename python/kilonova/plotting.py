@@ -27,11 +27,16 @@ BLAST_PLOT_PARTICLES = 20000
 BLAST_PLOT_EXTENT = 2.0
 
 
-def _title(comparison: Comparison) -> str:
-    errors = ", ".join(
+def _l1_summary(comparison: Comparison) -> str:
+    """"ρ 0.004, v 0.01, ...": the L1 of every profile, for plot titles."""
+    return ", ".join(
         f"{profile.label} {comparison.l1[profile.name]:.3g}"
         for profile in comparison.profiles
     )
+
+
+def _title(comparison: Comparison) -> str:
+    errors = _l1_summary(comparison)
     return (
         f"{comparison.problem_type}: t = {comparison.time:.4g}, "
         f"{comparison.n_compared} particles compared\nL1: {errors}"
@@ -68,10 +73,7 @@ def _draw_profile(axes, comparison: Comparison, profile) -> None:
 
 
 def _blast_title(comparison: BlastComparison) -> str:
-    errors = ", ".join(
-        f"{profile.label} {comparison.l1[profile.name]:.3g}"
-        for profile in comparison.profiles
-    )
+    errors = _l1_summary(comparison)
     return (
         f"{comparison.dimension}D Sedov: t = {comparison.time:.4g}, "
         f"R = {comparison.shock_radius:.4g} (exact {comparison.shock_radius_exact:.4g}, "

@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "hydro/density.hpp"
 #include "kernels/kernels.hpp"
+#include "problems/glass.hpp"
 #include "problems/lattice.hpp"
 #include "problems/problem.hpp"
 
@@ -22,6 +23,7 @@ struct LatticeOptions {
   long per_side = 32;
   std::string kernel = "M4";
   double eta = 0.0;  // 0: the kernel's default
+  int glass_steps = 100;
   std::vector<std::string> lattices;
 };
 
@@ -62,6 +64,10 @@ LatticeOptions parse_options(const std::vector<std::string>& args) {
       o.eta = parse_number<double>(arg, value);
       if (o.eta != 0.0 && (o.eta < 0.5 || o.eta > 3.0))
         throw InputError("lattice --eta: must be 0 (kernel default) or between 0.5 and 3");
+    } else if (arg == "--glass-steps") {
+      o.glass_steps = parse_number<int>(arg, value);
+      if (o.glass_steps < 0 || o.glass_steps > 10000)
+        throw InputError("lattice --glass-steps: must be in [0, 10000]");
     } else if (arg == "--type") {
       const auto& names = lattice_names();
       if (std::find(names.begin(), names.end(), value) == names.end())
@@ -70,24 +76,22 @@ LatticeOptions parse_options(const std::vector<std::string>& args) {
       o.lattices.push_back(value);
     } else {
       throw InputError(fmt::format(
-          "lattice: unknown option '{}'; allowed: --dimension, --n, --type, --kernel, --eta", arg));
+          "lattice: unknown option '{}'; allowed: --dimension, --n, --type, --kernel, --eta, "
+          "--glass-steps",
+          arg));
     }
   }
   return o;
 }
 
-bool exists_in(LatticeKind kind, int dimension) {
-  return kind == LatticeKind::Cubic || (kind == LatticeKind::Hexagonal && dimension == 2) ||
-         (kind == LatticeKind::ClosePacked && dimension == 3);
-}
-
 // Summation density of a lattice filling the periodic unit box with unit
 // density, against the lattice's own number density.
 template <class Kernel, int D>
-DensityError lattice_density_error(LatticeKind kind, long per_side, double eta) {
+DensityError lattice_density_error(LatticeKind kind, long per_side, double eta, int glass_steps) {
   Vec<D> box;
   for (int i = 0; i < D; ++i) box[i] = 1.0;
-  const auto points = fill_box<D>(kind, box, std::pow(static_cast<double>(per_side), D));
+  const auto points = arrange_particles<D>(kind, box, std::pow(static_cast<double>(per_side), D),
+                                           std::string(Kernel::name), eta, glass_steps);
   Particles<D> p;
   const double mass = 1.0 / static_cast<double>(points.size());
   append_uniform_state<D>(p, points, mass, 1.0, Vec<D>{}, 1.0, eta);
@@ -114,10 +118,10 @@ DensityError lattice_density_error(LatticeKind kind, long per_side, double eta) 
 
 template <int D>
 DensityError density_error_in(const std::string& kernel, LatticeKind kind, long per_side,
-                              double& eta) {
+                              double& eta, int glass_steps) {
   return with_kernel(kernel, [&](auto k) {
     if (eta == 0.0) eta = k.default_eta;
-    return lattice_density_error<decltype(k), D>(kind, per_side, eta);
+    return lattice_density_error<decltype(k), D>(kind, per_side, eta, glass_steps);
   });
 }
 
@@ -130,16 +134,16 @@ int run_lattice_report(const std::vector<std::string>& args) {
              "kernel", "eta", "mean error", "rms", "max |err|");
   for (const auto& name : o.lattices) {
     const LatticeKind kind = lattice_kind(name);
-    if (!exists_in(kind, o.dimension)) {
+    if (!lattice_exists_in(kind, o.dimension)) {
       if (args.empty() || std::find(args.begin(), args.end(), name) == args.end()) continue;
       throw InputError(
           fmt::format("lattice --type: '{}' does not exist in {}D", name, o.dimension));
     }
     double eta = o.eta;
-    const DensityError e = o.dimension == 1 ? density_error_in<1>(o.kernel, kind, o.per_side, eta)
-                           : o.dimension == 2
-                               ? density_error_in<2>(o.kernel, kind, o.per_side, eta)
-                               : density_error_in<3>(o.kernel, kind, o.per_side, eta);
+    const DensityError e =
+        o.dimension == 1   ? density_error_in<1>(o.kernel, kind, o.per_side, eta, o.glass_steps)
+        : o.dimension == 2 ? density_error_in<2>(o.kernel, kind, o.per_side, eta, o.glass_steps)
+                           : density_error_in<3>(o.kernel, kind, o.per_side, eta, o.glass_steps);
     fmt::print("{:<13} {:>2} {:>8} {:<11} {:>5.2f} {:>+12.3e} {:>10.3e} {:>10.3e}\n", name,
                o.dimension, e.count, o.kernel, eta, e.mean, e.rms, e.max_abs);
   }

@@ -21,8 +21,8 @@ usage:
   kilonova run FILE.yaml [-P Section:key=value ...] [--quiet]
   kilonova parameters FILE.yaml [-P Section:key=value ...]
       print every parameter of the run, defaults filled in, as YAML
-  kilonova lattice [--dimension D] [--n N] [--type cubic|hexagonal|close_packed]
-                   [--kernel K] [--eta ETA]
+  kilonova lattice [--dimension D] [--n N] [--type cubic|hexagonal|close_packed|glass]
+                   [--kernel K] [--eta ETA] [--glass-steps STEPS]
       summation-density error of the initial lattices in a periodic unit box
   kilonova --help | --version
 

@@ -82,7 +82,8 @@ ForceStats compute_forces(Particles<D>& p, const std::vector<Vec<D>>& velocity,
       continue;
     }
     const double h_a = p.h[a], rho_a = p.rho[a], c_a = p.cs[a];
-    const double pressure_term_a = p.P[a] / (p.omega[a] * rho_a * rho_a);
+    const double omega_a = config.grad_h ? p.omega[a] : 1.0;
+    const double pressure_term_a = p.P[a] / (omega_a * rho_a * rho_a);
     const Vec<D> v_a = velocity[a];
     const double support2 = Kernel::support * Kernel::support;
     Vec<D> acc{};
@@ -107,7 +108,8 @@ ForceStats compute_forces(Particles<D>& p, const std::vector<Vec<D>>& velocity,
           const double viscosity = monaghan_viscosity(vr, r2, h_bar, 0.5 * (c_a + p.cs[b]), rho_bar,
                                                       config.alpha, config.beta, config.epsilon);
           const PairForce<D> f =
-              pair_force<D>(p.m[b], pressure_term_a, p.P[b] / (p.omega[b] * rho_b * rho_b),
+              pair_force<D>(p.m[b], pressure_term_a,
+                            p.P[b] / ((config.grad_h ? p.omega[b] : 1.0) * rho_b * rho_b),
                             viscosity, v_ab, grad_a, grad_b, grad_bar);
           acc += f.acceleration;
           du += f.energy_rate;

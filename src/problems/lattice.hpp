@@ -33,17 +33,24 @@ std::vector<Vec<D>> cubic_lattice(const Vec<D>& lo, const Vec<D>& spacing,
   return points;
 }
 
-enum class LatticeKind { Cubic, Hexagonal, ClosePacked };
+// Glass is not a lattice but a relaxed random arrangement (problems/glass.hpp).
+enum class LatticeKind { Cubic, Hexagonal, ClosePacked, Glass };
 
 inline const std::vector<std::string>& lattice_names() {
-  static const std::vector<std::string> names{"cubic", "hexagonal", "close_packed"};
+  static const std::vector<std::string> names{"cubic", "hexagonal", "close_packed", "glass"};
   return names;
 }
 
 inline LatticeKind lattice_kind(const std::string& name) {
   if (name == "hexagonal") return LatticeKind::Hexagonal;
   if (name == "close_packed") return LatticeKind::ClosePacked;
+  if (name == "glass") return LatticeKind::Glass;
   return LatticeKind::Cubic;
+}
+
+inline bool lattice_exists_in(LatticeKind kind, int dimension) {
+  return (kind != LatticeKind::Hexagonal || dimension == 2) &&
+         (kind != LatticeKind::ClosePacked || dimension == 3);
 }
 
 // The lattice of the given kind that tiles the box [0, L) exactly (so it is
@@ -63,6 +70,8 @@ std::vector<Vec<D>> fill_box(LatticeKind kind, const Vec<D>& box, double points_
     for (int i = 0; i < D; ++i) n[i] = count(box[i], a, 1), spacing[i] = box[i] / n[i];
     return cubic_lattice<D>(lo, spacing, n);
   }
+  if (kind == LatticeKind::Glass)
+    throw std::invalid_argument("a glass is made by relax_to_glass, not fill_box");
   if (kind == LatticeKind::Hexagonal && D != 2)
     throw std::invalid_argument("the hexagonal lattice is two-dimensional");
   if (kind == LatticeKind::ClosePacked && D != 3)

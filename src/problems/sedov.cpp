@@ -6,6 +6,7 @@
 
 #include "core/params.hpp"
 #include "eos/eos.hpp"
+#include "problems/glass.hpp"
 #include "problems/lattice.hpp"
 
 namespace kilonova {
@@ -21,8 +22,12 @@ void declare_sedov_parameters(ParameterSchema& schema) {
                                     "resolution: the box holds about this number to the D"),
                       4));
   schema.add(string_param("Problem", "lattice", "cubic",
-                          "particle lattice (hexagonal: 2D only, close_packed: 3D only)",
+                          "particle arrangement (hexagonal: 2D only, close_packed: 3D only, "
+                          "glass: relaxed random)",
                           lattice_names()));
+  schema.add(at_least(
+      integer_param("Problem", "glass_steps", 100, "relaxation steps of a glass (lattice: glass)"),
+      0));
   schema.add(bool_param("Problem", "octant", false,
                         "blast at the origin of a box with reflecting lower faces, holding "
                         "E / 2^D; else at the centre of the box"));
@@ -38,9 +43,9 @@ InitialConditions<D> make_sedov(const Parameters& params, const EquationOfState&
   const double rho0 = params.real("Problem", "ambient_density");
   const bool octant = params.boolean("Problem", "octant");
   const LatticeKind kind = lattice_kind(params.string("Problem", "lattice"));
-  if ((kind == LatticeKind::Hexagonal && D != 2) || (kind == LatticeKind::ClosePacked && D != 3))
+  if (!lattice_exists_in(kind, D))
     params.fail("Problem", "lattice",
-                fmt::format("'{}' does not exist in {}D; allowed: cubic{}",
+                fmt::format("'{}' does not exist in {}D; allowed: cubic{}, glass",
                             params.string("Problem", "lattice"), D,
                             D == 2 ? ", hexagonal" : (D == 3 ? ", close_packed" : "")));
 
@@ -48,7 +53,9 @@ InitialConditions<D> make_sedov(const Parameters& params, const EquationOfState&
   double volume = 1.0;
   for (int i = 0; i < D; ++i) ic.box_length[i] = side, volume *= side;
   const double number_density = std::pow(static_cast<double>(per_side) / side, D);
-  const std::vector<Vec<D>> points = fill_box<D>(kind, ic.box_length, number_density);
+  const std::vector<Vec<D>> points =
+      arrange_particles<D>(kind, ic.box_length, number_density, params.string("SPH", "kernel"), eta,
+                           static_cast<int>(params.integer("Problem", "glass_steps")));
   const double mass = rho0 * volume / static_cast<double>(points.size());
   const double u0 = eos.internal_energy(rho0, params.real("Problem", "ambient_pressure"));
   append_uniform_state<D>(ic.particles, points, mass, rho0, Vec<D>{}, u0, eta);

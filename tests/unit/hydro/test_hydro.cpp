@@ -140,6 +140,57 @@ TEST(Density, GradHFactorIsTheDerivativeOfTheSummation) {
   }
 }
 
+// Brute-force evaluation of eqs. 7-8 (grad_h = false: every gradient at h_ab)
+// or of the grad-h form (Price 2012), over every particle pair.
+template <int D>
+void check_forces_against_brute_force(bool grad_h) {
+  Gas<D> g = jittered_gas<D>(D == 1 ? 48 : (D == 2 ? 16 : 7), 0.3, 17);
+  SphConfig config;
+  config.grad_h = grad_h;
+  compute_density<CubicSplineM4, D>(g.p, g.tree, config);
+  g.tree.update_h_max(g.p.h);
+  IdealGas eos(1.4);
+  eos.pressure_and_sound_speed(g.p.rho, g.p.u, g.p.P, g.p.cs);
+  compute_forces<CubicSplineM4, D>(g.p, g.p.v, g.p.u, g.tree, config);
+  const auto& p = g.p;
+  for (std::size_t a = 0; a < p.size(); a += 5) {
+    Vec<D> acc{};
+    double du = 0.0;
+    for (std::size_t b = 0; b < p.size(); ++b) {
+      if (a == b) continue;
+      const Vec<D> r_ab = g.box.separation(p.x[a], p.x[b]);
+      const double r = norm(r_ab), h_bar = 0.5 * (p.h[a] + p.h[b]);
+      auto grad = [&](double h) { return r_ab * (kernel_dr<CubicSplineM4, D>(r, h) / r); };
+      const Vec<D> v_ab = p.v[a] - p.v[b];
+      const double visc =
+          monaghan_viscosity(dot(v_ab, r_ab), r * r, h_bar, 0.5 * (p.cs[a] + p.cs[b]),
+                             0.5 * (p.rho[a] + p.rho[b]), 1.0, 2.0, 0.01);
+      const double omega_a = grad_h ? p.omega[a] : 1.0, omega_b = grad_h ? p.omega[b] : 1.0;
+      const Vec<D> g_a = grad_h ? grad(p.h[a]) : grad(h_bar);
+      const Vec<D> g_b = grad_h ? grad(p.h[b]) : grad(h_bar);
+      const double Pa = p.P[a] / (omega_a * p.rho[a] * p.rho[a]);
+      const double Pb = p.P[b] / (omega_b * p.rho[b] * p.rho[b]);
+      acc -= (g_a * Pa + g_b * Pb + grad(h_bar) * visc) * p.m[b];
+      du += p.m[b] * (Pa * dot(v_ab, g_a) + 0.5 * visc * dot(v_ab, grad(h_bar)));
+    }
+    const double scale = norm(acc) + 1e-300;
+    for (int i = 0; i < D; ++i) EXPECT_NEAR(p.a[a][i], acc[i], 1e-12 * scale) << "D=" << D;
+    EXPECT_NEAR(p.du[a], du, 1e-12 * (std::abs(du) + 1e-300)) << "D=" << D;
+  }
+}
+
+TEST(Forces, MatchTheSeedEquationsByBruteForce) {
+  check_forces_against_brute_force<1>(false);
+  check_forces_against_brute_force<2>(false);
+  check_forces_against_brute_force<3>(false);
+}
+
+TEST(Forces, MatchTheGradHEquationsByBruteForce) {
+  check_forces_against_brute_force<1>(true);
+  check_forces_against_brute_force<2>(true);
+  check_forces_against_brute_force<3>(true);
+}
+
 TEST(Forces, ViscosityActsOnlyOnApproachingPairs) {
   EXPECT_EQ(monaghan_viscosity(+0.1, 1.0, 0.5, 1.0, 1.0, 1.0, 2.0, 0.01), 0.0);
   // mu = h vr / (r^2 + eps h^2) = 0.5 * -0.2 / (0.04 + 0.0025)
