@@ -60,6 +60,20 @@ def sedov_cases(quick: bool):
                                                         "SPH:eta=0"], True
 
 
+def lattice_table() -> list[str]:
+    """`kilonova lattice` for each dimension: the summation-density error of
+    every initial arrangement at 32 particles per side."""
+    lines = ["## Initial arrangements: summation-density error (`kilonova lattice`)", "",
+             "Periodic unit box, 32 particles per side, M4 with η = 1.2; error of ρ/ρ0 − 1.",
+             "", "```"]
+    for dimension in (1, 2, 3):
+        result = subprocess.run([str(ENGINE), "lattice", "--dimension", str(dimension), "--n",
+                                 "32"], check=True, capture_output=True, text=True)
+        table = result.stdout.splitlines()
+        lines += table if dimension == 1 else table[1:]
+    return lines + ["```", ""]
+
+
 def conservation_cases():
     yield "1D periodic tube, 800/unit length", ["Boundary:x=periodic"]
     yield "2D periodic box, 200/unit length", ["Boundary:x=periodic", "Problem:dimension=2",
@@ -165,7 +179,7 @@ def main() -> int:
                      f"{l1['pressure']:.4f} | {c.energy_error:+.2e} | {seconds:.0f} |")
     lines += ["", "Targets (issue 3): 3D 64³ R within 1.5%, peak ≥ 2.6 (M4), L1(ρ) ≤ 0.10, "
               "energy within 1e-3; 32³ R within 3%; 2D 128² R within 1.5%; the octant "
-              "reproduces the full box.", ""]
+              "reproduces the full box.", ""] + lattice_table()
     for label, _, _, figure in rows + blasts:
         if figure:
             lines += [f"### {label}", "", f"![{label}](figures/{figure.name})", ""]
