@@ -124,3 +124,29 @@ SOD_PARAMETERS = {
 def sod_parameters():
     """Parameters of the standard Sod shock tube, as the engine stores them."""
     return dict(SOD_PARAMETERS)
+
+
+@pytest.fixture
+def run_module():
+    """Runs ``python -m kilonova.analysis`` as a user would; returns the
+    completed process."""
+    import os
+    import subprocess
+
+    import kilonova
+
+    def run(*arguments):
+        package_parent = Path(kilonova.__file__).resolve().parents[1]
+        environment = dict(os.environ)
+        environment["PYTHONPATH"] = os.pathsep.join(
+            filter(None, [str(package_parent), environment.get("PYTHONPATH")])
+        )
+        return subprocess.run(
+            [sys.executable, "-m", "kilonova.analysis", *map(str, arguments)],
+            capture_output=True,
+            text=True,
+            env=environment,
+            timeout=120,
+        )
+
+    return run

@@ -7,8 +7,6 @@ from the published Sod star state.
 """
 
 import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -186,22 +184,6 @@ def test_table_output(capsys, sod_run):
         assert name in output
 
 
-def run_module(*arguments):
-    """Run ``python -m kilonova.analysis`` as a user would."""
-    package_parent = Path(kilonova.__file__).resolve().parents[1]
-    environment = dict(os.environ)
-    environment["PYTHONPATH"] = os.pathsep.join(
-        filter(None, [str(package_parent), environment.get("PYTHONPATH")])
-    )
-    return subprocess.run(
-        [sys.executable, "-m", "kilonova.analysis", *map(str, arguments)],
-        capture_output=True,
-        text=True,
-        env=environment,
-        timeout=120,
-    )
-
-
 def assert_bad_input(completed, fragment):
     assert completed.returncode == 2
     lines = completed.stderr.strip().splitlines()
@@ -210,14 +192,14 @@ def assert_bad_input(completed, fragment):
     assert fragment in lines[0]
 
 
-def test_json_output_of_the_module_parses(sod_run):
+def test_json_output_of_the_module_parses(sod_run, run_module):
     completed = run_module("compare", sod_run(), "--json")
     assert completed.returncode == 0, completed.stderr
     result = json.loads(completed.stdout)
     assert set(result) == {"snapshot", "time", "n_particles", "l1"}
 
 
-def test_missing_directory_exits_with_2(tmp_path):
+def test_missing_directory_exits_with_2(tmp_path, run_module):
     assert_bad_input(run_module("compare", tmp_path / "absent"), "absent")
 
 
@@ -231,7 +213,7 @@ def test_missing_snapshot_number_exits_with_2(sod_run, capsys):
     assert "number 5" in capsys.readouterr().err
 
 
-def test_unknown_problem_type_exits_with_2(sod_run):
+def test_unknown_problem_type_exits_with_2(sod_run, run_module):
     run = sod_run(parameters={"Problem:type": "kelvin_helmholtz"})
     assert_bad_input(run_module("compare", run), "kelvin_helmholtz")
 
@@ -246,7 +228,7 @@ def test_missing_parameter_exits_with_2(tmp_path, write_snapshot, sod_parameters
     assert "EOS:gamma" in capsys.readouterr().err
 
 
-def test_plot_command_writes_a_png(sod_run, tmp_path):
+def test_plot_command_writes_a_png(sod_run, tmp_path, run_module):
     output = tmp_path / "profiles.png"
     completed = run_module("plot", sod_run(), "--output", output)
     assert completed.returncode == 0, completed.stderr

@@ -10,8 +10,6 @@ are bounded below and above by the estimate derived in
 """
 
 import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -285,20 +283,7 @@ def test_table_output(capsys, blast_run):
         assert fragment in output
 
 
-def run_module(*arguments):
-    """Run ``python -m kilonova.analysis`` as a user would."""
-    package_parent = Path(kilonova.__file__).resolve().parents[1]
-    environment = dict(os.environ)
-    environment["PYTHONPATH"] = os.pathsep.join(
-        filter(None, [str(package_parent), environment.get("PYTHONPATH")])
-    )
-    return subprocess.run(
-        [sys.executable, "-m", "kilonova.analysis", *map(str, arguments)],
-        capture_output=True, text=True, env=environment, timeout=120,
-    )
-
-
-def test_module_prints_json_and_writes_plot(blast_run, tmp_path):
+def test_module_prints_json_and_writes_plot(blast_run, tmp_path, run_module):
     output = tmp_path / "blast.png"
     completed = run_module("compare", blast_run(shift=0.5 * BIN_WIDTH), "--json",
                            "--plot", output)
