@@ -38,6 +38,10 @@ target_link_libraries(kilonova_lib PUBLIC OpenMP::OpenMP_CXX PkgConfig::HDF5
 add_executable(kilonova src/app/main.cpp)
 target_link_libraries(kilonova PRIVATE kilonova_lib)
 
+# bench/: the machine's FMA peak and memory bandwidth, for the roofline.
+add_executable(kilonova_roofline bench/roofline.cpp)
+target_link_libraries(kilonova_roofline PRIVATE OpenMP::OpenMP_CXX PkgConfig::FMT)
+
 if(KILONOVA_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

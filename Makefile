@@ -6,7 +6,7 @@ PYTHON := .venv/bin/python
 PROBLEM ?= problems/sod.yaml
 RUN_DIR ?= out/sod
 
-.PHONY: setup build run test unit-test validation-test validation-report format clean
+.PHONY: setup build run test unit-test validation-test validation-report bench format clean
 
 setup:
 	@bash scripts/setup.sh
@@ -37,3 +37,6 @@ clean:
 
 validation-report: build
 	$(PYTHON) scripts/validation_report.py
+
+bench: build
+	$(PYTHON) bench/run_bench.py

@@ -24,6 +24,10 @@ void declare_run_parameters(ParameterSchema& schema) {
                                     "stop with an error after this many steps"),
                       1));
 
+  schema.add(at_least(integer_param("TimeIntegration", "stop_after_steps", 0,
+                                    "end the run after this many steps, with a snapshot; "
+                                    "0 = run to end_time"),
+                      0));
   schema.add(string_param("Output", "directory", "output", "where snapshots and logs go"));
   schema.add(real_list_param("Output", "times", "[]", "snapshot times (besides the end)"));
   schema.add(at_least(
@@ -44,6 +48,7 @@ TimeConfig read_time_config(const Parameters& params) {
   t.cfl = params.real("TimeIntegration", "cfl");
   t.force_factor = params.real("TimeIntegration", "force_factor");
   t.max_steps = params.integer("TimeIntegration", "max_steps");
+  t.stop_after_steps = params.integer("TimeIntegration", "stop_after_steps");
   return t;
 }
 

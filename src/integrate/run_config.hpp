@@ -14,6 +14,7 @@ struct TimeConfig {
   double cfl = 0.3;            // dt <= cfl h / v_sig
   double force_factor = 0.25;  // dt <= force_factor sqrt(h / |a|)
   long max_steps = 0;
+  long stop_after_steps = 0;  // > 0: end the run cleanly after this many steps (benchmarks)
 };
 
 struct OutputConfig {

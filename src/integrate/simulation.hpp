@@ -3,6 +3,7 @@
 // global adaptive time step (seed eqs. 25-29), snapshots, logs.
 #include <fmt/format.h>
 #include <omp.h>
+#include <sys/resource.h>
 
 #include <chrono>
 #include <cmath>
@@ -84,6 +85,7 @@ class Simulation {
     update_forces(0.0);
     check_periodic_reach(true);
     initial_ = conserved_quantities(p_);
+    initial_h_iterations_ = h_iterations_;
   }
 
   void run() {
@@ -97,8 +99,14 @@ class Simulation {
     if (output_.write_initial) write_snapshot();
 
     const auto wall_start = std::chrono::steady_clock::now();
+    startup_seconds_ = seconds_since(constructed_);
+    const StepTimers timers_before_loop = timers_;
     std::size_t next_output = 0;
     while (next_output < output_.times.size()) {
+      if (time_.stop_after_steps > 0 && step_ >= time_.stop_after_steps) {
+        write_snapshot();  // a run always ends with a snapshot
+        break;
+      }
       if (step_ >= time_.max_steps)
         throw std::runtime_error(
             fmt::format("reached TimeIntegration:max_steps = {} at t = {}", time_.max_steps, t_));
@@ -132,14 +140,16 @@ class Simulation {
         print_status(dt, wall_start);
     }
     wall_seconds_ = seconds_since(wall_start);
+    loop_timers_ = difference(timers_, timers_before_loop);
+    write_text_file_atomically(output_.directory + "/timings.json", timings_json());
     if (!options_.quiet) print_summary();
   }
 
   const Particles<D>& particles() const { return p_; }
   std::size_t real_count() const {
-    return p_.size() - static_cast<std::size_t>(
-                           std::count_if(p_.ghost_flip.begin(), p_.ghost_flip.end(),
-                                         [](std::uint8_t f) { return f != 0; }));
+    return p_.size() -
+           static_cast<std::size_t>(std::count_if(p_.ghost_flip.begin(), p_.ghost_flip.end(),
+                                                  [](std::uint8_t f) { return f != 0; }));
   }
   double time() const { return t_; }
 
@@ -297,6 +307,39 @@ class Simulation {
                (c.total() - initial_.total()) / initial_.total());
   }
 
+  static StepTimers difference(const StepTimers& a, const StepTimers& b) {
+    return {a.tree - b.tree, a.density - b.density, a.forces - b.forces, a.integrate - b.integrate,
+            a.io - b.io};
+  }
+
+  // Where the step loop's time went, for bench/: everything after the
+  // initial force evaluation, which counts as start-up.
+  std::string timings_json() const {
+    const double active = static_cast<double>(p_.count_active());
+    const double updates = active * static_cast<double>(step_);
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    return fmt::format(
+        "{{\n  \"dimension\": {},\n  \"kernel\": \"{}\",\n  \"particles\": {},\n"
+        "  \"threads\": {},\n  \"steps\": {},\n  \"loop_seconds\": {:.6f},\n"
+        "  \"startup_seconds\": {:.6f},\n  \"particle_updates_per_second\": {:.1f},\n"
+        "  \"breakdown_seconds\": {{\"tree\": {:.6f}, \"density\": {:.6f}, \"forces\": "
+        "{:.6f}, \"integration\": {:.6f}, \"io\": {:.6f}}},\n"
+        "  \"h_iterations_per_particle_step\": {:.4f},\n"
+        "  \"neighbours\": {{\"min\": {}, \"max\": {}, \"mean\": {:.2f}}},\n"
+        "  \"peak_rss_bytes\": {}\n}}\n",
+        D, Kernel::name, p_.count_active(), omp_get_max_threads(), step_, wall_seconds_,
+        startup_seconds_, step_ > 0 ? updates / wall_seconds_ : 0.0, loop_timers_.tree,
+        loop_timers_.density, loop_timers_.forces, loop_timers_.integrate, loop_timers_.io,
+        loop_h_iterations() / std::max(1.0, updates), last_forces_.min_neighbours,
+        last_forces_.max_neighbours, static_cast<double>(last_forces_.interactions) / active,
+        static_cast<long>(usage.ru_maxrss) * 1024);
+  }
+
+  double loop_h_iterations() const {
+    return h_iterations_ - initial_h_iterations_;
+  }
+
   void print_summary() const {
     const double updates = static_cast<double>(p_.count_active()) * static_cast<double>(step_);
     fmt::print("done: {} steps to t = {} in {:.2f} s ({:.3g} particle-updates/s on {} threads)\n",
@@ -331,6 +374,10 @@ class Simulation {
   ForceStats last_forces_;
   double h_iterations_ = 0.0;
   double wall_seconds_ = 0.0;
+  double startup_seconds_ = 0.0;
+  double initial_h_iterations_ = 0.0;
+  StepTimers loop_timers_;
+  std::chrono::steady_clock::time_point constructed_ = std::chrono::steady_clock::now();
   std::ofstream log_;
 };
 

@@ -130,3 +130,17 @@ def test_used_parameters_reproduce_the_run(tmp_path):
     with h5py.File(list_snapshots(first)[-1]) as a, h5py.File(list_snapshots(second)[-1]) as b:
         for name in ("Coordinates", "Velocities", "Density", "InternalEnergy"):
             assert np.array_equal(a["PartType0"][name][...], b["PartType0"][name][...])
+
+
+def test_stop_after_steps_ends_cleanly_with_timings(tmp_path):
+    import json
+
+    run_problem("sod", tmp_path, "TimeIntegration:stop_after_steps=5")
+    assert read_log(tmp_path)["step"][-1] == 5
+    timings = json.loads((tmp_path / "timings.json").read_text())
+    assert timings["steps"] == 5 and timings["particles"] > 0
+    assert timings["particle_updates_per_second"] > 0
+    parts = timings["breakdown_seconds"]
+    assert sum(parts.values()) <= timings["loop_seconds"] * 1.01
+    last = read_snapshot(list_snapshots(tmp_path)[-1])
+    assert 0 < last.time < 0.2  # the run stopped early, with a snapshot
