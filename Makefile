@@ -11,7 +11,8 @@ RUN_DIR ?= out/sod
 setup:
 	@bash scripts/setup.sh
 
-$(BUILD_DIR)/CMakeCache.txt:
+# Configure only after setup has installed the packages, also under make -j.
+$(BUILD_DIR)/CMakeCache.txt: | setup
 	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release
 
 build: setup $(BUILD_DIR)/CMakeCache.txt
