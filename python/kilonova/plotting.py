@@ -50,6 +50,17 @@ def _draw_region_bounds(axes, region) -> None:
             axes.axvline(bound, color="grey", linestyle="--", linewidth=0.8)
 
 
+def _draw_exact(axes, comparison: Comparison, profile) -> None:
+    """The exact solution of one quantity, as a line on the fine curve."""
+    axes.plot(
+        comparison.curve_coordinate,
+        profile.exact_on_curve,
+        color="black",
+        linewidth=1.0,
+        label="exact",
+    )
+
+
 def _draw_profile(axes, comparison: Comparison, profile) -> None:
     axes.plot(
         comparison.coordinate,
@@ -60,13 +71,7 @@ def _draw_profile(axes, comparison: Comparison, profile) -> None:
         color="tab:blue",
         label="kilonova",
     )
-    axes.plot(
-        comparison.curve_coordinate,
-        profile.exact_on_curve,
-        color="black",
-        linewidth=1.0,
-        label="exact",
-    )
+    _draw_exact(axes, comparison, profile)
     _draw_region_bounds(axes, comparison.region)
     axes.set_xlabel(comparison.coordinate_label)
     axes.set_ylabel(profile.label)
@@ -123,13 +128,7 @@ def _plot_blast(comparison: BlastComparison, figure: Figure) -> None:
             linewidth=1.2,
             label=f"bin mean (width {binned.width:.3g})",
         )
-        axes.plot(
-            comparison.curve_coordinate,
-            profile.exact_on_curve,
-            color="black",
-            linewidth=1.0,
-            label="exact",
-        )
+        _draw_exact(axes, comparison, profile)
         axes.axvline(
             comparison.shock_radius_exact, color="grey", linestyle=":", linewidth=0.8
         )

@@ -27,11 +27,6 @@ struct LatticeOptions {
   std::vector<std::string> lattices;
 };
 
-struct DensityError {
-  std::size_t count = 0;
-  double mean = 0.0, rms = 0.0, max_abs = 0.0;  // of rho / rho0 - 1
-};
-
 template <class T>
 T parse_number(const std::string& option, const std::string& text) {
   T value{};
@@ -92,28 +87,9 @@ DensityError lattice_density_error(LatticeKind kind, long per_side, double eta, 
   for (int i = 0; i < D; ++i) box[i] = 1.0;
   const auto points = arrange_particles<D>(kind, box, std::pow(static_cast<double>(per_side), D),
                                            std::string(Kernel::name), eta, glass_steps);
-  Particles<D> p;
-  const double mass = 1.0 / static_cast<double>(points.size());
-  append_uniform_state<D>(p, points, mass, 1.0, Vec<D>{}, 1.0, eta);
-  Box<D> periodic;
-  periodic.length = box;
-  periodic.periodic.fill(true);
-  std::vector<std::uint64_t> keys;
-  p.permute(Octree<D>::morton_order(p.x, keys));
-  Octree<D> tree;
-  tree.build(p.x, keys, periodic);
-  SphConfig config;
-  config.eta = eta;
-  compute_density<Kernel, D>(p, tree, config);
-  DensityError e;
-  e.count = p.size();
-  for (double rho : p.rho) {
-    const double d = rho - 1.0;
-    e.mean += d, e.rms += d * d, e.max_abs = std::max(e.max_abs, std::abs(d));
-  }
-  e.mean /= static_cast<double>(e.count);
-  e.rms = std::sqrt(e.rms / static_cast<double>(e.count));
-  return e;
+  PeriodicGas<D> gas(points, box, eta, SphConfig{}.h_tolerance);
+  gas.template solve_density<Kernel>();
+  return density_error(gas.p.rho, 1.0);
 }
 
 template <int D>

@@ -4,6 +4,7 @@
 // isothermal gas (P = rho, c_s = 1) with full damping: each step moves them by
 // a dt^2 / 2 and discards the velocity, so the system slides down to a
 // disordered configuration of nearly uniform density with no preferred axes.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
@@ -33,36 +34,66 @@ std::vector<Vec<D>> random_points(const Vec<D>& box, std::size_t count, std::uin
   return points;
 }
 
+// A gas of unit density filling a periodic box, with its tree and solved
+// densities: what the glass relaxation evolves and the lattice report measures.
+template <int D>
+struct PeriodicGas {
+  Particles<D> p;
+  Box<D> box;
+  Octree<D> tree;
+  std::vector<std::uint64_t> keys;
+  SphConfig config;
+
+  PeriodicGas(const std::vector<Vec<D>>& points, const Vec<D>& length, double eta,
+              double h_tolerance) {
+    double volume = 1.0;
+    for (int i = 0; i < D; ++i) volume *= length[i];
+    append_uniform_state<D>(p, points, volume / static_cast<double>(points.size()), 1.0, Vec<D>{},
+                            1.0, eta);
+    box.length = length;
+    box.periodic.fill(true);
+    config.eta = eta;
+    config.h_tolerance = h_tolerance;
+  }
+
+  // Morton order, tree and the h solve at the current positions.
+  template <class Kernel>
+  void solve_density() {
+    p.permute(Octree<D>::morton_order(p.x, keys));
+    tree.build(p.x, keys, box);
+    compute_density<Kernel, D>(p, tree, config);
+    tree.update_h_max(p.h);
+  }
+};
+
+// Statistics of rho / reference - 1 over the particles.
+struct DensityError {
+  std::size_t count = 0;
+  double mean = 0.0, rms = 0.0, max_abs = 0.0;
+};
+
+inline DensityError density_error(const std::vector<double>& rho, double reference) {
+  DensityError e;
+  e.count = rho.size();
+  for (double value : rho) {
+    const double d = value / reference - 1.0;
+    e.mean += d, e.rms += d * d, e.max_abs = std::max(e.max_abs, std::abs(d));
+  }
+  e.mean /= static_cast<double>(e.count);
+  e.rms = std::sqrt(e.rms / static_cast<double>(e.count));
+  return e;
+}
+
 template <class Kernel, int D>
 GlassStatistics relax_to_glass(std::vector<Vec<D>>& points, const Vec<D>& box, double eta,
                                int steps) {
-  Particles<D> p;
-  const double volume = [&] {
-    double v = 1.0;
-    for (int i = 0; i < D; ++i) v *= box[i];
-    return v;
-  }();
-  const double mass = volume / static_cast<double>(points.size());
-  append_uniform_state<D>(p, points, mass, 1.0, Vec<D>{}, 1.0, eta);
-  Box<D> periodic;
-  periodic.length = box;
-  periodic.periodic.fill(true);
-  SphConfig config;
-  config.eta = eta;
-  config.h_tolerance = 1e-8;
-  std::vector<std::uint64_t> keys;
-  Octree<D> tree;
+  PeriodicGas<D> gas(points, box, eta, 1e-8);
+  Particles<D>& p = gas.p;
   GlassStatistics stats;
-  auto update = [&] {
-    p.permute(Octree<D>::morton_order(p.x, keys));
-    tree.build(p.x, keys, periodic);
-    compute_density<Kernel, D>(p, tree, config);
-    tree.update_h_max(p.h);
-  };
-  update();
+  gas.template solve_density<Kernel>();
   for (int step = 0; step < steps; ++step) {
     for (std::size_t a = 0; a < p.size(); ++a) p.P[a] = p.rho[a], p.cs[a] = 1.0;
-    compute_forces<Kernel, D>(p, p.v, p.u, tree, config);
+    compute_forces<Kernel, D>(p, p.v, p.u, gas.tree, gas.config);
 #pragma omp parallel for
     for (std::size_t a = 0; a < p.size(); ++a) {
       // Half a smoothing length in time at c_s = 1, the move capped at h/5 so
@@ -71,16 +102,14 @@ GlassStatistics relax_to_glass(std::vector<Vec<D>>& points, const Vec<D>& box, d
       Vec<D> move = p.a[a] * (0.5 * dt * dt);
       const double length = norm(move), cap = 0.2 * p.h[a];
       if (length > cap) move *= cap / length;
-      p.x[a] = periodic.wrap(p.x[a] + move);
+      p.x[a] = gas.box.wrap(p.x[a] + move);
     }
-    update();
+    gas.template solve_density<Kernel>();
     stats.steps = step + 1;
   }
-  double mean = 0.0, square = 0.0;
+  double mean = 0.0;
   for (double rho : p.rho) mean += rho;
-  mean /= static_cast<double>(p.size());
-  for (double rho : p.rho) square += (rho / mean - 1.0) * (rho / mean - 1.0);
-  stats.rms_density_error = std::sqrt(square / static_cast<double>(p.size()));
+  stats.rms_density_error = density_error(p.rho, mean / static_cast<double>(p.size())).rms;
   points = p.x;
   return stats;
 }
