@@ -1,7 +1,9 @@
 #pragma once
 // Density by kernel summation (seed eq. 1) with the smoothing length solved
 // self-consistently, h = eta (m / rho)^(1/D), per particle.
+#include <omp.h>
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstddef>
@@ -12,6 +14,7 @@
 #include "core/particles.hpp"
 #include "hydro/sph_config.hpp"
 #include "kernels/kernels.hpp"
+#include "tree/neighbour_lists.hpp"
 #include "tree/octree.hpp"
 
 namespace kilonova {
@@ -107,68 +110,206 @@ SmoothingLengthSolution solve_smoothing_length(double m_a, double eta, double h_
 }
 
 constexpr double search_margin = 1.04;  // candidate radius / kernel reach of the guess
+// Neighbour lists hold every particle whose own kernel, widened by this
+// factor, reaches the solved one: they stay complete while no smoothing
+// length grows by more within the evaluation (those that do are reported).
+constexpr double list_reach_margin = 1.04;
 
 struct DensityStats {
   long h_iterations = 0;  // summed over particles
   int max_h_iterations = 0;
   long neighbour_searches = 0;
+  // Solved particles whose h grew past list_reach_margin times its old value:
+  // lists recorded in this evaluation may miss them as partners.
+  std::vector<std::uint32_t> outgrown;
+};
+
+// Squared minimum-image distances from `centre` to x[begin..end), in one
+// vectorisable pass (the period and its inverse are zero on open axes).
+template <int D>
+inline void squared_separations(const std::vector<Vec<D>>& x, std::uint32_t begin,
+                                std::uint32_t end, const Vec<D>& centre, const Vec<D>& period,
+                                const Vec<D>& inverse_period, double* out) {
+  const Vec<D>* xs = x.data() + begin;
+  const std::uint32_t n = end - begin;
+#pragma omp simd
+  for (std::uint32_t j = 0; j < n; ++j) {
+    double r2 = 0.0;
+    for (int i = 0; i < D; ++i) {
+      double d = centre[i] - xs[j][i];
+      d -= period[i] * std::nearbyint(d * inverse_period[i]);
+      r2 += d * d;
+    }
+    out[j] = r2;
+  }
+}
+
+// Consecutive entries of `active` (Morton order, so neighbours in space) in
+// groups of at most 16 no wider on any axis than the first one's search
+// radius: one tree walk then serves the group. Returns the offsets of the
+// groups in `active`, and active.size() last.
+template <class Kernel, int D>
+std::vector<std::uint32_t> walk_groups(const Particles<D>& p,
+                                       const std::vector<std::uint32_t>& active) {
+  constexpr std::uint32_t max_group = 16;
+  std::vector<std::uint32_t> offsets;
+  Vec<D> lo, hi;
+  double width = 0.0;
+  for (std::uint32_t k = 0; k < active.size(); ++k) {
+    const Vec<D>& x = p.x[active[k]];
+    bool fits = !offsets.empty() && k - offsets.back() < max_group;
+    for (int i = 0; i < D && fits; ++i)
+      fits = std::max(hi[i], x[i]) - std::min(lo[i], x[i]) <= width;
+    if (!fits) {
+      offsets.push_back(k);
+      lo = hi = x;
+      width = Kernel::support * p.h[active[k]] * search_margin;
+      continue;
+    }
+    for (int i = 0; i < D; ++i) lo[i] = std::min(lo[i], x[i]), hi[i] = std::max(hi[i], x[i]);
+  }
+  offsets.push_back(static_cast<std::uint32_t>(active.size()));
+  return offsets;
+}
+
+// What the density walk records besides rho, h and Omega.
+struct DensityRecords {
+  // Marks every particle within the kernel of a solved one (ghosts by their
+  // source): the neighbours whose densities block steps sum too.
+  std::vector<std::uint8_t>* touched = nullptr;
+  // Entry k receives the candidate force partners of active[k]: those within
+  // its search radius or within list_reach_margin of their own kernel reach
+  // (the tree's h_max must be current).
+  NeighbourLists* lists = nullptr;
 };
 
 // Solves h and rho for the particles listed in `active`; the others keep theirs.
-// With `touched`, every particle within the kernel of a solved one is marked
-// (ghosts by their source): the neighbours whose densities block steps sum too.
 template <class Kernel, int D>
 DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphConfig& config,
                              const std::vector<std::uint32_t>& active,
-                             std::vector<std::uint8_t>* touched = nullptr) {
+                             DensityRecords records = {}) {
   const std::size_t n = active.size();
   DensityStats stats;
   long iterations = 0, searches = 0;
   int max_iterations = 0;
   std::atomic<long> failed_id{-1};
+  std::vector<std::uint8_t>* touched = records.touched;
+  NeighbourLists* lists = records.lists;
+  if (lists) lists->reset(n, omp_get_max_threads());
+  std::vector<std::uint8_t> outgrown(n, 0);
+  // New smoothing lengths are stored once every walk is done: the walks read
+  // the old ones to record scatter partners.
+  std::vector<double> solved_h(n);
+  const std::vector<std::uint32_t> groups = walk_groups<Kernel>(p, active);
+  const std::size_t group_count = groups.size() - 1;
 #pragma omp parallel reduction(+ : iterations, searches) reduction(max : max_iterations)
   {
     std::vector<double> r, m;
     std::vector<std::uint32_t> index;
-#pragma omp for schedule(dynamic, 64)
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::uint32_t a = active[k];
-      double h_guess = p.h[a];
-      // The first guess (h drifted by div v) is close: a 4% margin holds the
-      // root almost always, and a miss costs one more walk.
-      double radius = Kernel::support * h_guess * search_margin;
-      SmoothingLengthSolution s;
-      for (int attempt = 0; attempt < 30; ++attempt) {
-        r.clear(), m.clear(), index.clear();
-        tree.for_each_neighbour(p.x, p.x[a], radius, false, 0.0,
-                                [&](std::uint32_t j, const Vec<D>&, double r2) {
-                                  r.push_back(std::sqrt(r2));
-                                  m.push_back(p.m[j]);
-                                  index.push_back(j);
-                                });
-        ++searches;
-        s = solve_smoothing_length<Kernel, D>(p.m[a], config.eta, h_guess, r.data(), m.data(),
-                                              r.size(), radius, config.h_tolerance,
-                                              config.h_max_iterations);
-        iterations += s.iterations;
-        max_iterations = std::max(max_iterations, s.iterations);
-        if (!s.radius_too_small) break;
-        h_guess = s.h;
-        radius = Kernel::support * s.h * search_margin;
+    std::vector<const typename Octree<D>::Node*> leaves;  // the group's candidate leaves
+    std::vector<double> distances2;
+    std::vector<std::uint32_t> partners;  // candidate force partners
+    const int thread = omp_get_thread_num();
+    const double scatter_reach = Kernel::support * list_reach_margin;
+    Vec<D> period, inverse_period;  // zero on open axes
+    for (int i = 0; i < D; ++i)
+      if (tree.box().periodic[i])
+        period[i] = tree.box().length[i], inverse_period[i] = 1.0 / tree.box().length[i];
+#pragma omp for schedule(dynamic, 4)
+    for (std::size_t g = 0; g < group_count; ++g) {
+      Vec<D> lo = p.x[active[groups[g]]], hi = lo;
+      double group_radius = 0.0;
+      for (std::uint32_t k = groups[g]; k < groups[g + 1]; ++k) {
+        const Vec<D>& x = p.x[active[k]];
+        for (int i = 0; i < D; ++i) lo[i] = std::min(lo[i], x[i]), hi[i] = std::max(hi[i], x[i]);
+        group_radius = std::max(group_radius, Kernel::support * p.h[active[k]] * search_margin);
       }
-      if (!s.converged) {
-        failed_id = static_cast<long>(p.id[a]);
-        continue;
-      }
-      p.h[a] = s.h;
-      p.rho[a] = s.rho;
-      p.omega[a] = s.omega;
-      if (touched) {
-        const double reach = Kernel::support * s.h;
-        for (std::size_t c = 0; c < r.size(); ++c) {
-          if (r[c] >= reach) continue;
-          std::atomic_ref<std::uint8_t>((*touched)[p.source_of(index[c])])
-              .store(1, std::memory_order_relaxed);
+      leaves.clear();
+      tree.for_each_leaf_near(
+          (lo + hi) * 0.5, (hi - lo) * 0.5, group_radius, lists != nullptr, scatter_reach,
+          [&](const typename Octree<D>::Node& leaf) { leaves.push_back(&leaf); });
+      ++searches;
+      for (std::uint32_t k = groups[g]; k < groups[g + 1]; ++k) {
+        const std::uint32_t a = active[k];
+        double h_guess = p.h[a];
+        // The first guess (h drifted by div v) is close: a 4% margin holds the
+        // root almost always, and a miss costs a walk of its own.
+        double radius = Kernel::support * h_guess * search_margin;
+        SmoothingLengthSolution s;
+        for (int attempt = 0; attempt < 30; ++attempt) {
+          const double radius2 = radius * radius;
+          if (attempt == 0) {
+            // The group's leaves, in the tree walk's order: the same candidates
+            // in the same order as a walk of this particle's own. Branch-free
+            // selection of those within the radius (and, for the list, those
+            // within their own widened kernel reach).
+            std::size_t total = 0;
+            for (const auto* leaf : leaves) total += leaf->end - leaf->begin;
+            r.resize(total), index.resize(total), partners.resize(total);
+            std::size_t inside_count = 0, partner_count = 0;
+            for (const auto* leaf : leaves) {
+              // The leaves this particle's own walk would visit.
+              const double leaf_reach =
+                  lists ? std::max(radius, scatter_reach * leaf->h_max) : radius;
+              if (tree.distance2(*leaf, p.x[a]) >= leaf_reach * leaf_reach) continue;
+              const std::uint32_t begin = leaf->begin, end = leaf->end;
+              distances2.resize(end - begin);
+              squared_separations(p.x, begin, end, p.x[a], period, inverse_period,
+                                  distances2.data());
+              for (std::uint32_t j = begin; j < end; ++j) {
+                const double r2 = distances2[j - begin];
+                const bool inside = r2 < radius2;
+                r[inside_count] = r2, index[inside_count] = j;
+                inside_count += inside;
+                const double reach = scatter_reach * p.h[j];
+                partners[partner_count] = j;
+                partner_count += inside | (r2 < reach * reach);
+              }
+            }
+            r.resize(inside_count), index.resize(inside_count), partners.resize(partner_count);
+            m.resize(inside_count);
+            for (std::size_t c = 0; c < inside_count; ++c) {
+              r[c] = std::sqrt(r[c]);
+              m[c] = p.m[index[c]];
+            }
+          } else {
+            r.clear(), m.clear(), index.clear(), partners.clear();
+            tree.for_each_neighbour(p.x, p.x[a], radius, lists != nullptr, scatter_reach,
+                                    [&](std::uint32_t j, const Vec<D>&, double r2) {
+                                      const double reach = scatter_reach * p.h[j];
+                                      if (r2 < radius2 || r2 < reach * reach) partners.push_back(j);
+                                      if (r2 >= radius2) return;
+                                      r.push_back(std::sqrt(r2));
+                                      m.push_back(p.m[j]);
+                                      index.push_back(j);
+                                    });
+            ++searches;
+          }
+          s = solve_smoothing_length<Kernel, D>(p.m[a], config.eta, h_guess, r.data(), m.data(),
+                                                r.size(), radius, config.h_tolerance,
+                                                config.h_max_iterations);
+          iterations += s.iterations;
+          max_iterations = std::max(max_iterations, s.iterations);
+          if (!s.radius_too_small) break;
+          h_guess = s.h;
+          radius = Kernel::support * s.h * search_margin;
+        }
+        if (!s.converged) {
+          failed_id = static_cast<long>(p.id[a]);
+          continue;
+        }
+        if (lists) lists->store(k, thread, partners);
+        if (s.h > list_reach_margin * p.h[a]) outgrown[k] = 1;
+        solved_h[k] = s.h;
+        p.rho[a] = s.rho;
+        p.omega[a] = s.omega;
+        if (touched) {
+          const double reach = Kernel::support * s.h;
+          for (std::size_t c = 0; c < r.size(); ++c) {
+            if (r[c] >= reach) continue;
+            std::atomic_ref<std::uint8_t>((*touched)[p.source_of(index[c])])
+                .store(1, std::memory_order_relaxed);
+          }
         }
       }
     }
@@ -176,10 +317,36 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
   if (failed_id >= 0)
     throw std::runtime_error("smoothing-length iteration did not converge for particle " +
                              std::to_string(failed_id.load()));
+  for (std::size_t k = 0; k < n; ++k) {
+    if (solved_h[k] > 0.0) p.h[active[k]] = solved_h[k];
+    if (outgrown[k]) stats.outgrown.push_back(active[k]);
+  }
   stats.h_iterations = iterations;
   stats.max_h_iterations = max_iterations;
   stats.neighbour_searches = searches;
   return stats;
+}
+
+// Marks incomplete the lists of active particles within the kernel of an
+// outgrown particle or of one of its ghost images (h of ghosts refreshed):
+// they may miss it as a partner. Rare: the first guess of h follows the flow.
+template <class Kernel, int D>
+void mark_lists_missing_outgrown(const Particles<D>& p, const Octree<D>& tree,
+                                 const std::vector<std::uint32_t>& active,
+                                 const std::vector<std::uint32_t>& outgrown,
+                                 NeighbourLists& lists) {
+  if (outgrown.empty()) return;
+  std::vector<std::uint8_t> grown(p.size(), 0);
+  for (const std::uint32_t a : outgrown) grown[a] = 1;
+  std::vector<std::int32_t> entry(p.size(), -1);
+  for (std::size_t k = 0; k < active.size(); ++k) entry[active[k]] = static_cast<std::int32_t>(k);
+  for (std::uint32_t s = 0; s < p.size(); ++s) {
+    if (!grown[p.source_of(s)]) continue;
+    tree.for_each_neighbour(p.x, p.x[s], Kernel::support * p.h[s], false, 0.0,
+                            [&](std::uint32_t j, const Vec<D>&, double) {
+                              if (entry[j] >= 0) lists.mark_incomplete(entry[j]);
+                            });
+  }
 }
 
 template <class Kernel, int D>

@@ -10,6 +10,7 @@
 #include "core/particles.hpp"
 #include "hydro/sph_config.hpp"
 #include "kernels/kernels.hpp"
+#include "tree/neighbour_lists.hpp"
 #include "tree/octree.hpp"
 
 namespace kilonova {
@@ -65,12 +66,15 @@ struct ForceStats {
 // Accelerations, du/dt and signal velocities of the particles listed in
 // `active`, from positions, densities, pressures and sound speeds, and the
 // given velocities and energies (the predicted ones in the leapfrog).
-// With `neighbours`, entry k receives the slots paired with active[k].
+// With `neighbours`, entry k receives the slots paired with active[k]. With
+// `lists` (recorded by the density walk of the same active list), partners
+// are taken from them instead of a tree walk where they are complete.
 template <class Kernel, int D>
 ForceStats compute_forces(Particles<D>& p, const std::vector<Vec<D>>& velocity,
                           const std::vector<double>& u, const Octree<D>& tree,
                           const SphConfig& config, const std::vector<std::uint32_t>& active,
-                          std::vector<std::vector<std::uint32_t>>* neighbours = nullptr) {
+                          std::vector<std::vector<std::uint32_t>>* neighbours = nullptr,
+                          const NeighbourLists* lists = nullptr) {
   const std::size_t n = active.size();
   if (neighbours && neighbours->size() < n) neighbours->resize(n);
   long interactions = 0;
@@ -89,39 +93,45 @@ ForceStats compute_forces(Particles<D>& p, const std::vector<Vec<D>>& velocity,
     int neighbour_count = 0;
     std::vector<std::uint32_t>* list = neighbours ? &(*neighbours)[k] : nullptr;
     if (list) list->clear();
-    tree.for_each_neighbour(
-        p.x, p.x[a], Kernel::support * h_a, true, Kernel::support,
-        [&](std::uint32_t b, const Vec<D>& r_ab, double r2) {
-          if (b == a) return;
-          const double h_b = p.h[b], h_bar = 0.5 * (h_a + h_b);
-          const double reach = config.grad_h ? std::max(h_a, h_b) : h_bar;
-          if (r2 >= support2 * reach * reach) return;
-          const double r = std::sqrt(r2);
-          const Vec<D> r_hat = r_ab * (1.0 / r);
-          const Vec<D> grad_bar = r_hat * kernel_dr<Kernel, D>(r, h_bar);
-          const Vec<D> grad_a = config.grad_h ? r_hat * kernel_dr<Kernel, D>(r, h_a) : grad_bar;
-          const Vec<D> grad_b = config.grad_h ? r_hat * kernel_dr<Kernel, D>(r, h_b) : grad_bar;
-          const Vec<D> v_ab = v_a - velocity[b];
-          const double vr = dot(v_ab, r_ab);
-          const double rho_b = p.rho[b];
-          const double rho_bar = 0.5 * (rho_a + rho_b);
-          const double viscosity = monaghan_viscosity(vr, r2, h_bar, 0.5 * (c_a + p.cs[b]), rho_bar,
-                                                      config.alpha, config.beta, config.epsilon);
-          const PairForce<D> f =
-              pair_force<D>(p.m[b], pressure_term_a,
-                            p.P[b] / ((config.grad_h ? p.omega[b] : 1.0) * rho_b * rho_b),
-                            viscosity, v_ab, grad_a, grad_b, grad_bar);
-          acc += f.acceleration;
-          du += f.energy_rate;
-          divv_sum += p.m[b] * dot(v_ab, grad_a);
-          if (config.conductivity > 0.0)
-            du += conductivity_factor(p.m[b], config.conductivity, u[a], u[b], p.P[a], p.P[b],
-                                      rho_bar) *
-                  dot(r_hat, grad_bar);
-          vsig = std::max(vsig, signal_velocity(c_a, p.cs[b], vr / r));
-          ++neighbour_count;
-          if (list) list->push_back(b);
-        });
+    const auto pair = [&](std::uint32_t b, const Vec<D>& r_ab, double r2) {
+      if (b == a) return;
+      const double h_b = p.h[b], h_bar = 0.5 * (h_a + h_b);
+      const double reach = config.grad_h ? std::max(h_a, h_b) : h_bar;
+      if (r2 >= support2 * reach * reach) return;
+      const double r = std::sqrt(r2);
+      const Vec<D> r_hat = r_ab * (1.0 / r);
+      const Vec<D> grad_bar = r_hat * kernel_dr<Kernel, D>(r, h_bar);
+      const Vec<D> grad_a = config.grad_h ? r_hat * kernel_dr<Kernel, D>(r, h_a) : grad_bar;
+      const Vec<D> grad_b = config.grad_h ? r_hat * kernel_dr<Kernel, D>(r, h_b) : grad_bar;
+      const Vec<D> v_ab = v_a - velocity[b];
+      const double vr = dot(v_ab, r_ab);
+      const double rho_b = p.rho[b];
+      const double rho_bar = 0.5 * (rho_a + rho_b);
+      const double viscosity = monaghan_viscosity(vr, r2, h_bar, 0.5 * (c_a + p.cs[b]), rho_bar,
+                                                  config.alpha, config.beta, config.epsilon);
+      const PairForce<D> f = pair_force<D>(
+          p.m[b], pressure_term_a, p.P[b] / ((config.grad_h ? p.omega[b] : 1.0) * rho_b * rho_b),
+          viscosity, v_ab, grad_a, grad_b, grad_bar);
+      acc += f.acceleration;
+      du += f.energy_rate;
+      divv_sum += p.m[b] * dot(v_ab, grad_a);
+      if (config.conductivity > 0.0)
+        du +=
+            conductivity_factor(p.m[b], config.conductivity, u[a], u[b], p.P[a], p.P[b], rho_bar) *
+            dot(r_hat, grad_bar);
+      vsig = std::max(vsig, signal_velocity(c_a, p.cs[b], vr / r));
+      ++neighbour_count;
+      if (list) list->push_back(b);
+    };
+    if (lists && lists->complete(k)) {
+      // The list is in the tree walk's order: the sums are the same.
+      for (const std::uint32_t b : lists->of(k)) {
+        const Vec<D> r_ab = tree.box().separation(p.x[a], p.x[b]);
+        pair(b, r_ab, norm2(r_ab));
+      }
+    } else {
+      tree.for_each_neighbour(p.x, p.x[a], Kernel::support * h_a, true, Kernel::support, pair);
+    }
     p.a[a] = acc;
     p.du[a] = du;
     p.vsig[a] = vsig;

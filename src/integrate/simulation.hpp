@@ -245,28 +245,33 @@ class Simulation {
     // -3.5e-4 (global step: -5.1e-4). The neighbours are those within the
     // active particles' kernels (found by their density walk); partners
     // reached only by their own kernel keep the drifted density.
+    tree_.update_h_max(p_.h);  // the walk records scatter partners by the tree's h_max
     DensityStats density;
     if (active.size() < evolved_count_) {
       touched_.assign(p_.size(), 0);
-      density = compute_density<Kernel, D>(p_, tree_, sph_, active, &touched_);
+      density = compute_density<Kernel, D>(p_, tree_, sph_, active, {&touched_, &lists_});
       for (std::uint32_t a : active) touched_[a] = 0;
       neighbour_list_.clear();
       for (std::size_t a = 0; a < p_.size(); ++a)
         if (touched_[a] && !p_.frozen[a]) neighbour_list_.push_back(static_cast<std::uint32_t>(a));
-      density.h_iterations +=
-          compute_density<Kernel, D>(p_, tree_, sph_, neighbour_list_).h_iterations;
+      DensityStats neighbours = compute_density<Kernel, D>(p_, tree_, sph_, neighbour_list_);
+      density.h_iterations += neighbours.h_iterations;
+      density.outgrown.insert(density.outgrown.end(), neighbours.outgrown.begin(),
+                              neighbours.outgrown.end());
     } else {
-      density = compute_density<Kernel, D>(p_, tree_, sph_, active);
+      density = compute_density<Kernel, D>(p_, tree_, sph_, active, {nullptr, &lists_});
     }
     h_iterations_ += density.h_iterations;
+    outgrown_ += static_cast<double>(density.outgrown.size());
     refresh_ghosts(p_, velocity, u);
     if (!ghosts_cover_kernels(p_, box_, boundary_, ghost_reach_, Kernel::support)) return false;
     tree_.update_h_max(p_.h);
+    mark_lists_missing_outgrown<Kernel, D>(p_, tree_, active, density.outgrown, lists_);
     eos_->pressure_and_sound_speed(p_.rho, u, p_.P, p_.cs);
     timers_.density += seconds_since(start);
     start = std::chrono::steady_clock::now();
-    const ForceStats forces = compute_forces<Kernel, D>(p_, velocity, u, tree_, sph_, active,
-                                                        time_.block_steps ? &paired_ : nullptr);
+    const ForceStats forces = compute_forces<Kernel, D>(
+        p_, velocity, u, tree_, sph_, active, time_.block_steps ? &paired_ : nullptr, &lists_);
     last_forces_ = forces;
     last_force_count_ = active.size();
     timers_.forces += seconds_since(start);
@@ -609,6 +614,7 @@ class Simulation {
         "{{\n  \"dimension\": {},\n  \"kernel\": \"{}\",\n  \"particles\": {},\n"
         "  \"threads\": {},\n  \"time_steps\": \"{}\",\n  \"steps\": {},\n"
         "  \"particle_updates\": {:.0f},\n  \"woken_by_limiter\": {},\n"
+        "  \"outgrown_neighbour_lists\": {:.0f},\n"
         "  \"loop_seconds\": {:.6f},\n"
         "  \"startup_seconds\": {:.6f},\n  \"particle_updates_per_second\": {:.1f},\n"
         "  \"breakdown_seconds\": {{\"tree\": {:.6f}, \"density\": {:.6f}, \"forces\": "
@@ -617,7 +623,7 @@ class Simulation {
         "  \"neighbours\": {{\"min\": {}, \"max\": {}, \"mean\": {:.2f}}},\n"
         "  \"peak_rss_bytes\": {}\n}}\n",
         D, Kernel::name, p_.count_active(), omp_get_max_threads(),
-        time_.block_steps ? "block" : "global", step_, updates, woken_, wall_seconds_,
+        time_.block_steps ? "block" : "global", step_, updates, woken_, outgrown_, wall_seconds_,
         startup_seconds_, step_ > 0 ? updates / wall_seconds_ : 0.0, loop_timers_.tree,
         loop_timers_.density, loop_timers_.forces, loop_timers_.integrate, loop_timers_.io,
         loop_h_iterations() / std::max(1.0, updates), last_forces_.min_neighbours,
@@ -668,6 +674,8 @@ class Simulation {
   std::vector<std::vector<std::uint32_t>> paired_;  // force partners of each active particle
   std::vector<std::uint8_t> touched_;               // within an active particle's kernel
   std::vector<std::uint32_t> neighbour_list_;       // inactive particles among them
+  NeighbourLists lists_;                            // force partners recorded by the density walk
+  double outgrown_ = 0.0;                           // h solves that outgrew the lists' reach
   double t_ = 0.0;
   long step_ = 0;
   int snapshot_count_ = 0;

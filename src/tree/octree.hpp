@@ -87,7 +87,7 @@ class Octree {
     while (top > 0) {
       const Node& node = nodes_[stack[--top]];
       const double reach = scatter ? std::max(radius, reach_per_h * node.h_max) : radius;
-      if (box_distance2(node, centre) >= reach * reach) continue;
+      if (box_distance2(node, centre, Vec<D>{}) >= reach * reach) continue;
       if (node.first_child < 0) {
         for (std::uint32_t j = node.begin; j < node.end; ++j) {
           const Vec<D> d = box_.separation(centre, x[j]);
@@ -101,7 +101,37 @@ class Octree {
     }
   }
 
+  // Calls visit(leaf) for every leaf whose box
+  // comes within `radius` of the box centre +- half (nearest periodic image);
+  // with `scatter`, also within reach_per_h * h_max of the leaf. One walk then
+  // serves a group of particles, each filtering the candidates itself.
+  template <class Visit>
+  void for_each_leaf_near(const Vec<D>& centre, const Vec<D>& half, double radius, bool scatter,
+                          double reach_per_h, Visit&& visit) const {
+    if (nodes_.empty()) return;
+    std::uint32_t stack[256];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const Node& node = nodes_[stack[--top]];
+      const double reach = scatter ? std::max(radius, reach_per_h * node.h_max) : radius;
+      if (box_distance2(node, centre, half) >= reach * reach) continue;
+      if (node.first_child < 0) {
+        visit(node);
+      } else {
+        for (std::uint32_t c = 0; c < node.child_count; ++c)
+          stack[top++] = static_cast<std::uint32_t>(node.first_child) + c;
+      }
+    }
+  }
+
+  // Squared distance from a point to a node's box (nearest periodic image).
+  double distance2(const Node& node, const Vec<D>& point) const {
+    return box_distance2(node, point, Vec<D>{});
+  }
+
   const std::vector<Node>& nodes() const { return nodes_; }
+  const Box<D>& box() const { return box_; }
 
  private:
   void split(std::uint32_t index, int level, const std::vector<std::uint64_t>& keys,
@@ -170,16 +200,17 @@ class Octree {
     return h_max;
   }
 
-  // Squared distance from a point to a node's box, over the nearest periodic
-  // image: along a periodic axis, the gap from the minimum image of the box
-  // centre minus the half-width (exact, as a node is never wider than the box).
-  double box_distance2(const Node& node, const Vec<D>& p) const {
+  // Squared distance from the box centre +- half (a point if half = 0) to a
+  // node's box, over the nearest periodic image: along a periodic axis, the
+  // gap between the minimum image of the centres minus the half-widths (exact,
+  // as neither box is wider than the periodic box).
+  double box_distance2(const Node& node, const Vec<D>& centre, const Vec<D>& half) const {
     double d2 = 0.0;
     for (int i = 0; i < D; ++i) {
-      const double half = 0.5 * (node.hi[i] - node.lo[i]);
-      double offset = std::abs(p[i] - 0.5 * (node.lo[i] + node.hi[i]));
+      const double node_half = 0.5 * (node.hi[i] - node.lo[i]);
+      double offset = std::abs(centre[i] - 0.5 * (node.lo[i] + node.hi[i]));
       if (box_.periodic[i]) offset = std::min(offset, box_.length[i] - offset);
-      const double gap = std::max(0.0, offset - half);
+      const double gap = std::max(0.0, offset - node_half - half[i]);
       d2 += gap * gap;
     }
     return d2;

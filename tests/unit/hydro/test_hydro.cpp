@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <set>
 
 #include "eos/ideal_gas.hpp"
 #include "hydro/density.hpp"
@@ -117,6 +118,100 @@ TEST(Forces, ConserveMomentumAndEnergyExactly) {
     check_conservation<1>(config);
     check_conservation<2>(config);
     check_conservation<3>(config);
+  }
+}
+
+// A gas whose smoothing lengths vary by a factor ~2 across the box (masses
+// vary), so that many partners are reached only by their own kernel.
+template <int D>
+Gas<D> uneven_gas(long per_axis, unsigned seed) {
+  Gas<D> g = jittered_gas<D>(per_axis, 0.3, seed);
+  for (std::size_t a = 0; a < g.p.size(); ++a)
+    g.p.m[a] *= 1.0 + 7.0 * std::pow(std::sin(3.0 * g.p.x[a][0]), 2);
+  return g;
+}
+
+template <int D>
+void prepare_forces(Gas<D>& g, const SphConfig& config, NeighbourLists* lists,
+                    const std::vector<std::uint32_t>& active) {
+  g.tree.update_h_max(g.p.h);
+  const DensityStats stats =
+      compute_density<CubicSplineM4, D>(g.p, g.tree, config, active, {nullptr, lists});
+  g.tree.update_h_max(g.p.h);
+  if (lists)
+    mark_lists_missing_outgrown<CubicSplineM4, D>(g.p, g.tree, active, stats.outgrown, *lists);
+  IdealGas eos(5.0 / 3.0);
+  eos.pressure_and_sound_speed(g.p.rho, g.p.u, g.p.P, g.p.cs);
+}
+
+// The force loop over the density walk's lists must give, bit for bit, what
+// its own tree walk gives, and every complete list must hold every partner
+// (r < support max(h_a, h_b), brute force over all pairs).
+template <int D>
+void check_lists_match_tree_walk(double h_start_factor) {
+  SphConfig config;
+  config.grad_h = true;
+  config.conductivity = 1.0;
+  Gas<D> g = uneven_gas<D>(D == 1 ? 80 : (D == 2 ? 24 : 10), 5);
+  // Solve once, then start from a perturbed guess: h_start_factor > 1 leaves
+  // h shrinking, < 1 makes many outgrow the lists' reach.
+  compute_density<CubicSplineM4, D>(g.p, g.tree, config);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (double& h : g.p.h) h *= u(rng) < 0.3 ? h_start_factor : 1.0;
+  Gas<D> walked = g;
+  const std::vector<std::uint32_t> active = evolved_particles(g.p);
+  NeighbourLists lists;
+  prepare_forces(g, config, &lists, active);
+  prepare_forces(walked, config, nullptr, active);
+  compute_forces<CubicSplineM4, D>(g.p, g.p.v, g.p.u, g.tree, config, active, nullptr, &lists);
+  compute_forces<CubicSplineM4, D>(walked.p, walked.p.v, walked.p.u, walked.tree, config, active);
+  std::size_t incomplete = 0;
+  for (std::size_t k = 0; k < active.size(); ++k) {
+    const std::uint32_t a = active[k];
+    for (int i = 0; i < D; ++i) EXPECT_EQ(g.p.a[a][i], walked.p.a[a][i]) << "D=" << D;
+    EXPECT_EQ(g.p.du[a], walked.p.du[a]);
+    EXPECT_EQ(g.p.divv[a], walked.p.divv[a]);
+    if (!lists.complete(k)) {
+      ++incomplete;
+      continue;
+    }
+    const auto list = lists.of(k);
+    const std::set<std::uint32_t> listed(list.begin(), list.end());
+    for (std::uint32_t b = 0; b < g.p.size(); ++b) {
+      const double r = norm(g.box.separation(g.p.x[a], g.p.x[b]));
+      if (r < CubicSplineM4::support * std::max(g.p.h[a], g.p.h[b]))
+        EXPECT_TRUE(listed.count(b)) << "D=" << D << ": list of " << a << " misses " << b;
+    }
+  }
+  if (h_start_factor < 1.0) EXPECT_GT(incomplete, 0u) << "the test must exercise the fallback";
+  if (h_start_factor > 1.0) EXPECT_EQ(incomplete, 0u);
+}
+
+TEST(Density, NeighbourListsGiveTheTreeWalkForcesBitwise) {
+  check_lists_match_tree_walk<1>(1.02);
+  check_lists_match_tree_walk<2>(1.02);
+  check_lists_match_tree_walk<3>(1.02);
+}
+
+TEST(Density, ListsMissingAnOutgrownPartnerFallBackToTheTreeWalk) {
+  check_lists_match_tree_walk<1>(0.7);
+  check_lists_match_tree_walk<2>(0.7);
+  check_lists_match_tree_walk<3>(0.7);
+}
+
+TEST(Density, GroupedWalkMatchesTheDensitiesOfSingleWalks) {
+  // The grouped walk of the whole list and a walk per particle (lists of one)
+  // must give the same h and rho, bit for bit (every 13th particle).
+  Gas<3> g = uneven_gas<3>(10, 8);
+  SphConfig config;
+  Gas<3> single = g;
+  compute_density<CubicSplineM4, 3>(g.p, g.tree, config);
+  for (std::uint32_t a = 0; a < single.p.size(); a += 13)
+    compute_density<CubicSplineM4, 3>(single.p, single.tree, config, {a});
+  for (std::size_t a = 0; a < g.p.size(); a += 13) {
+    EXPECT_EQ(g.p.h[a], single.p.h[a]);
+    EXPECT_EQ(g.p.rho[a], single.p.rho[a]);
   }
 }
 

@@ -88,6 +88,42 @@ TEST(Octree, ScatterFindsEveryParticleWhoseKernelReaches) {
   check_against_brute_force<3>(false, true);
 }
 
+// One walk for a group of consecutive particles: the leaves it visits hold
+// every particle within `radius` of any member, and with scatter every one
+// whose own kernel reaches a member.
+template <int D>
+void check_leaf_walk(bool periodic, bool scatter) {
+  const Cloud<D> c = random_cloud<D>(D == 1 ? 300 : 1500, periodic, 17 + D);
+  const double support = 2.0, radius = 0.1;
+  for (std::size_t first = 0; first + 10 < c.x.size(); first += 37) {
+    Vec<D> lo = c.x[first], hi = lo;
+    for (std::size_t a = first; a < first + 10; ++a)
+      for (int i = 0; i < D; ++i)
+        lo[i] = std::min(lo[i], c.x[a][i]), hi[i] = std::max(hi[i], c.x[a][i]);
+    std::vector<int> visited(c.x.size(), 0);
+    c.tree.for_each_leaf_near((lo + hi) * 0.5, (hi - lo) * 0.5, radius, scatter, support,
+                              [&](const Octree<D>::Node& leaf) {
+                                EXPECT_LT(leaf.first_child, 0);
+                                for (auto j = leaf.begin; j < leaf.end; ++j) ++visited[j];
+                              });
+    for (std::uint32_t j = 0; j < c.x.size(); ++j) {
+      EXPECT_LE(visited[j], 1) << "visited twice";
+      for (std::size_t a = first; a < first + 10; ++a) {
+        const double r = norm(c.box.separation(c.x[a], c.x[j]));
+        const double reach = scatter ? std::max(radius, support * c.h[j]) : radius;
+        if (r < reach) EXPECT_EQ(visited[j], 1) << "member " << a << " misses " << j;
+      }
+    }
+  }
+}
+
+TEST(Octree, LeafWalkOfAGroupCoversEveryMembersNeighbours) {
+  check_leaf_walk<1>(true, false);
+  check_leaf_walk<2>(true, true);
+  check_leaf_walk<3>(false, true);
+  check_leaf_walk<3>(true, false);
+}
+
 TEST(Octree, MortonOrderIsAPermutationAndLeavesCoverAllParticles) {
   const Cloud<3> c = random_cloud<3>(2000, true, 7);
   EXPECT_TRUE(std::is_sorted(c.keys.begin(), c.keys.end()));
