@@ -109,6 +109,21 @@ SmoothingLengthSolution solve_smoothing_length(double m_a, double eta, double h_
   return out;
 }
 
+// rho and Omega summed at a given h: the candidates must hold every particle
+// within its kernel reach.
+template <class Kernel, int D>
+SmoothingLengthSolution density_at_fixed_h(double h, const double* r, const double* m,
+                                           std::size_t n) {
+  SmoothingLengthSolution out;
+  double drho_dh;
+  density_sum<Kernel, D>(h, r, m, n, out.rho, drho_dh);
+  out.h = h;
+  out.omega = 1.0 + h / (D * out.rho) * drho_dh;
+  out.iterations = 1;
+  out.converged = true;
+  return out;
+}
+
 constexpr double search_margin = 1.04;  // candidate radius / kernel reach of the guess
 // Neighbour lists hold every particle whose own kernel, widened by this
 // factor, reaches the solved one: they stay complete while no smoothing
@@ -150,7 +165,7 @@ inline void squared_separations(const std::vector<Vec<D>>& x, std::uint32_t begi
 // groups in `active`, and active.size() last.
 template <class Kernel, int D>
 std::vector<std::uint32_t> walk_groups(const Particles<D>& p,
-                                       const std::vector<std::uint32_t>& active) {
+                                       const std::vector<std::uint32_t>& active, double margin) {
   constexpr std::uint32_t max_group = 16;
   std::vector<std::uint32_t> offsets;
   Vec<D> lo, hi;
@@ -163,7 +178,7 @@ std::vector<std::uint32_t> walk_groups(const Particles<D>& p,
     if (!fits) {
       offsets.push_back(k);
       lo = hi = x;
-      width = Kernel::support * p.h[active[k]] * search_margin;
+      width = Kernel::support * p.h[active[k]] * margin;
       continue;
     }
     for (int i = 0; i < D; ++i) lo[i] = std::min(lo[i], x[i]), hi[i] = std::max(hi[i], x[i]);
@@ -181,6 +196,9 @@ struct DensityRecords {
   // its search radius or within list_reach_margin of their own kernel reach
   // (the tree's h_max must be current).
   NeighbourLists* lists = nullptr;
+  // Sum rho and Omega at the particles' current h instead of solving for h
+  // (block steps: the inactive neighbours of active particles).
+  bool fixed_h = false;
 };
 
 // Solves h and rho for the particles listed in `active`; the others keep theirs.
@@ -200,7 +218,9 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
   // New smoothing lengths are stored once every walk is done: the walks read
   // the old ones to record scatter partners.
   std::vector<double> solved_h(n);
-  const std::vector<std::uint32_t> groups = walk_groups<Kernel>(p, active);
+  // At a fixed h the candidates within the kernel reach are all that is needed.
+  const double margin = records.fixed_h ? 1.0 : search_margin;
+  const std::vector<std::uint32_t> groups = walk_groups<Kernel>(p, active, margin);
   const std::size_t group_count = groups.size() - 1;
 #pragma omp parallel reduction(+ : iterations, searches) reduction(max : max_iterations)
   {
@@ -222,7 +242,7 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
       for (std::uint32_t k = groups[g]; k < groups[g + 1]; ++k) {
         const Vec<D>& x = p.x[active[k]];
         for (int i = 0; i < D; ++i) lo[i] = std::min(lo[i], x[i]), hi[i] = std::max(hi[i], x[i]);
-        group_radius = std::max(group_radius, Kernel::support * p.h[active[k]] * search_margin);
+        group_radius = std::max(group_radius, Kernel::support * p.h[active[k]] * margin);
       }
       leaves.clear();
       tree.for_each_leaf_near(
@@ -234,7 +254,7 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
         double h_guess = p.h[a];
         // The first guess (h drifted by div v) is close: a 4% margin holds the
         // root almost always, and a miss costs a walk of its own.
-        double radius = Kernel::support * h_guess * search_margin;
+        double radius = Kernel::support * h_guess * margin;
         SmoothingLengthSolution s;
         for (int attempt = 0; attempt < 30; ++attempt) {
           const double radius2 = radius * radius;
@@ -285,9 +305,13 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
                                     });
             ++searches;
           }
-          s = solve_smoothing_length<Kernel, D>(p.m[a], config.eta, h_guess, r.data(), m.data(),
-                                                r.size(), radius, config.h_tolerance,
-                                                config.h_max_iterations);
+          if (records.fixed_h) {
+            s = density_at_fixed_h<Kernel, D>(h_guess, r.data(), m.data(), r.size());
+          } else {
+            s = solve_smoothing_length<Kernel, D>(p.m[a], config.eta, h_guess, r.data(), m.data(),
+                                                  r.size(), radius, config.h_tolerance,
+                                                  config.h_max_iterations);
+          }
           iterations += s.iterations;
           max_iterations = std::max(max_iterations, s.iterations);
           if (!s.radius_too_small) break;

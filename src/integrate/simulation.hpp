@@ -238,13 +238,14 @@ class Simulation {
                 const std::vector<std::uint32_t>& active) {
     auto start = std::chrono::steady_clock::now();
     // With block steps the inactive neighbours' densities are summed afresh
-    // too: the active particles' forces then see the pressures of the current
-    // configuration. In development builds (docs/performance.md), predicting
-    // them by drho/dt = -rho div v instead left the 2D Sedov blast (64^2) with
-    // an energy error of +2.1e-3, stale densities -5.8e-3; summed ones give
-    // -3.5e-4 (global step: -5.1e-4). The neighbours are those within the
-    // active particles' kernels (found by their density walk); partners
-    // reached only by their own kernel keep the drifted density.
+    // too, at their drifted h: the active particles' forces then see the
+    // pressures of the current configuration. In development builds
+    // (docs/performance.md), predicting them by drho/dt = -rho div v instead
+    // left the 2D Sedov blast (64^2) with an energy error of +2.1e-3, stale
+    // densities -5.8e-3; summed ones give -3.5e-4 (global step: -5.1e-4). The
+    // neighbours are those within the active particles' kernels (found by
+    // their density walk); partners reached only by their own kernel keep the
+    // drifted density.
     tree_.update_h_max(p_.h);  // the walk records scatter partners by the tree's h_max
     DensityStats density;
     if (active.size() < evolved_count_) {
@@ -254,7 +255,8 @@ class Simulation {
       neighbour_list_.clear();
       for (std::size_t a = 0; a < p_.size(); ++a)
         if (touched_[a] && !p_.frozen[a]) neighbour_list_.push_back(static_cast<std::uint32_t>(a));
-      DensityStats neighbours = compute_density<Kernel, D>(p_, tree_, sph_, neighbour_list_);
+      DensityStats neighbours =
+          compute_density<Kernel, D>(p_, tree_, sph_, neighbour_list_, {.fixed_h = true});
       density.h_iterations += neighbours.h_iterations;
       density.outgrown.insert(density.outgrown.end(), neighbours.outgrown.begin(),
                               neighbours.outgrown.end());

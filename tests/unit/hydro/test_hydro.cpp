@@ -215,6 +215,24 @@ TEST(Density, GroupedWalkMatchesTheDensitiesOfSingleWalks) {
   }
 }
 
+TEST(Density, FixedHSumsAtTheGivenSmoothingLength) {
+  // Block steps sum the inactive neighbours' densities at their drifted h:
+  // h must stay, rho must be the brute-force sum at it.
+  Gas<3> g = uneven_gas<3>(9, 4);
+  for (std::size_t a = 0; a < g.p.size(); ++a) g.p.h[a] *= 1.0 + 0.1 * std::sin(7.0 * a);
+  const std::vector<double> h_before = g.p.h;
+  SphConfig config;
+  compute_density<CubicSplineM4, 3>(g.p, g.tree, config, evolved_particles(g.p), {.fixed_h = true});
+  for (std::size_t a = 0; a < g.p.size(); ++a) {
+    EXPECT_EQ(g.p.h[a], h_before[a]);
+    double rho = 0.0;
+    for (std::size_t b = 0; b < g.p.size(); ++b)
+      rho += g.p.m[b] *
+             kernel_value<CubicSplineM4, 3>(norm(g.box.separation(g.p.x[a], g.p.x[b])), g.p.h[a]);
+    EXPECT_NEAR(g.p.rho[a], rho, 1e-12 * rho);
+  }
+}
+
 TEST(Density, GradHFactorIsTheDerivativeOfTheSummation) {
   // Omega = 1 + h/(D rho) drho/dh, checked against a finite difference of the sum.
   Gas<3> g = jittered_gas<3>(8, 0.3, 2);
