@@ -26,6 +26,12 @@ pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-serial)
 pkg_check_modules(YAMLCPP REQUIRED IMPORTED_TARGET yaml-cpp)
 pkg_check_modules(FMT REQUIRED IMPORTED_TARGET fmt)
 
+execute_process(COMMAND git describe --always --dirty
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE KILONOVA_GIT_COMMIT
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT KILONOVA_GIT_COMMIT)
+  set(KILONOVA_GIT_COMMIT unknown)
+endif()
 configure_file(src/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/kilonova/version.hpp @ONLY)
 
 file(GLOB_RECURSE KILONOVA_LIB_SOURCES CONFIGURE_DEPENDS src/*.cpp)

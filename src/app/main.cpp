@@ -12,6 +12,7 @@
 #include "app/lattice_report.hpp"
 #include "app/run.hpp"
 #include "core/error.hpp"
+#include "integrate/stop_request.hpp"
 #include "kilonova/version.hpp"
 
 namespace {
@@ -20,7 +21,10 @@ constexpr const char* usage =
     R"(kilonova: smoothed-particle hydrodynamics for compressible astrophysical flows
 
 usage:
-  kilonova run FILE.yaml [-P Section:key=value ...] [--quiet]
+  kilonova run FILE.yaml [-P Section:key=value ...] [--quiet] [--restart CHECKPOINT]
+      --restart continues the run from a checkpoint (<Output:directory>/checkpoint.hdf5,
+      written every Output:checkpoint_wall_interval seconds and on SIGTERM or SIGINT,
+      after which the run exits with status 128 + the signal number); see docs/checkpoint.md
   kilonova parameters FILE.yaml [-P Section:key=value ...]
       print every parameter of the run, defaults filled in, as YAML
   kilonova lattice [--dimension D] [--n N] [--type cubic|hexagonal|close_packed|glass]
@@ -48,6 +52,7 @@ struct CommandLine {
   std::string command, file;
   std::vector<std::string> overrides;
   bool quiet = false;
+  std::string restart;
 };
 
 CommandLine parse_command_line(int argc, char** argv) {
@@ -64,8 +69,11 @@ CommandLine parse_command_line(int argc, char** argv) {
       cl.overrides.push_back(arg.substr(2));
     } else if (arg == "--quiet" || arg == "-q") {
       cl.quiet = true;
+    } else if (arg == "--restart") {
+      if (i + 1 >= args.size()) throw kilonova::InputError(arg + ": expects a checkpoint file");
+      cl.restart = args[++i];
     } else if (!arg.empty() && arg[0] == '-') {
-      throw kilonova::InputError("unknown option '" + arg + "'; allowed: -P, --quiet");
+      throw kilonova::InputError("unknown option '" + arg + "'; allowed: -P, --quiet, --restart");
     } else if (cl.file.empty()) {
       cl.file = arg;
     } else {
@@ -73,6 +81,17 @@ CommandLine parse_command_line(int argc, char** argv) {
     }
   }
   return cl;
+}
+
+// The command that continues a stopped run: the same file and overrides.
+std::string how_to_continue(const CommandLine& cl, const kilonova::StoppedBySignal& stop) {
+  if (stop.checkpoint.empty())
+    return "no checkpoint written: block time steps cannot be restarted yet";
+  std::string command = "kilonova run " + cl.file;
+  for (const std::string& item : cl.overrides) command += " -P " + item;
+  if (cl.quiet) command += " --quiet";
+  return fmt::format("checkpoint written to {}; continue with: {} --restart {}", stop.checkpoint,
+                     command, stop.checkpoint);
 }
 
 int run(int argc, char** argv) {
@@ -101,7 +120,14 @@ int run(int argc, char** argv) {
     fmt::print("{}", params.to_yaml());
     return 0;
   }
-  kilonova::run_simulation(params, kilonova::RunOptions{cl.quiet});
+  if (!cl.restart.empty() && cl.command != "run")
+    throw kilonova::InputError("--restart: only for 'kilonova run'");
+  try {
+    kilonova::run_simulation(params, kilonova::RunOptions{cl.quiet, cl.restart});
+  } catch (const kilonova::StoppedBySignal& stop) {
+    fmt::print(stderr, "kilonova: {}; {}\n", stop.what(), how_to_continue(cl, stop));
+    return 128 + stop.signal;
+  }
   return 0;
 }
 

@@ -1,27 +1,60 @@
 #include "app/run.hpp"
 
+#include <fmt/format.h>
+
+#include <optional>
+
+#include "core/error.hpp"
+#include "io/checkpoint.hpp"
 #include "kernels/kernels.hpp"
+#include "kilonova/version.hpp"
 
 namespace kilonova {
 
 namespace {
 template <int D>
-void run_in_dimension(const Parameters& params, const RunOptions& options) {
+void run_in_dimension(const Parameters& params, const RunOptions& options,
+                      std::optional<Checkpoint>& checkpoint) {
   with_kernel(params.string("SPH", "kernel"), [&](auto kernel) {
     Simulation<D, decltype(kernel)> simulation(params, options);
+    if (checkpoint) simulation.restore_state(*checkpoint, options.restart_checkpoint);
+    checkpoint.reset();  // its particles are in the simulation now
     simulation.run();
   });
+}
+
+// The checkpoint to continue from, checked against the parameter file before
+// any work is done.
+std::optional<Checkpoint> checkpoint_to_restart(const Parameters& params,
+                                                const RunOptions& options) {
+  if (options.restart_checkpoint.empty()) return std::nullopt;
+  if (params.string("TimeIntegration", "time_steps") == "block")
+    throw InputError(params.file() +
+                     ": --restart with TimeIntegration:time_steps=block is not supported yet (a "
+                     "block step's state includes the tree of the last sort and the force "
+                     "partners of the last evaluation, which checkpoints do not hold)");
+  Checkpoint checkpoint = read_checkpoint(options.restart_checkpoint);
+  check_checkpoint_matches(checkpoint, options.restart_checkpoint, params);
+  if (checkpoint.code_commit != git_commit)
+    fmt::print(stderr,
+               "kilonova: warning: {} was written by kilonova {} ({}), this is {} ({}); the "
+               "continued run is bitwise that of an uninterrupted one only with the same build\n",
+               options.restart_checkpoint, checkpoint.code_version, checkpoint.code_commit,
+               version_string, git_commit);
+  return checkpoint;
 }
 }  // namespace
 
 void run_simulation(const Parameters& params, const RunOptions& options) {
+  std::optional<Checkpoint> checkpoint = checkpoint_to_restart(params, options);
+  install_stop_signal_handlers();
   switch (params.integer("Problem", "dimension")) {
     case 1:
-      return run_in_dimension<1>(params, options);
+      return run_in_dimension<1>(params, options, checkpoint);
     case 2:
-      return run_in_dimension<2>(params, options);
+      return run_in_dimension<2>(params, options, checkpoint);
     case 3:
-      return run_in_dimension<3>(params, options);
+      return run_in_dimension<3>(params, options, checkpoint);
   }
 }
 

@@ -39,6 +39,11 @@ void declare_run_parameters(ParameterSchema& schema) {
   schema.add(bool_param("Output", "write_initial", true, "write a snapshot at the start time"));
   schema.add(at_least(
       integer_param("Output", "status_every", 10, "print a status line every N steps"), 1));
+  schema.add(at_least(real_param("Output", "checkpoint_wall_interval", 1800.0,
+                                 "wall-clock seconds between checkpoints (<directory>/"
+                                 "checkpoint.hdf5, for --restart); 0 = only on SIGTERM, SIGINT "
+                                 "and stop_after_steps"),
+                      0.0));
 }
 
 TimeConfig read_time_config(const Parameters& params) {
@@ -87,6 +92,7 @@ OutputConfig read_output_config(const Parameters& params, const TimeConfig& time
   o.times.back() = time.end_time;
   o.write_initial = params.boolean("Output", "write_initial");
   o.status_every = params.integer("Output", "status_every");
+  o.checkpoint_wall_interval = params.real("Output", "checkpoint_wall_interval");
   return o;
 }
 

@@ -24,6 +24,9 @@ struct OutputConfig {
   double interval = 0.0;      // > 0: also a snapshot every interval
   bool write_initial = true;
   long status_every = 10;
+  double checkpoint_wall_interval = 1800.0;  // wall-clock seconds between checkpoints; 0 = none
+
+  std::string checkpoint_path() const { return directory + "/checkpoint.hdf5"; }
 };
 
 void declare_run_parameters(ParameterSchema& schema);

@@ -26,7 +26,10 @@
 #include "hydro/sph_config.hpp"
 #include "integrate/block_steps.hpp"
 #include "integrate/run_config.hpp"
+#include "integrate/stop_request.hpp"
+#include "io/checkpoint.hpp"
 #include "io/snapshot.hpp"
+#include "kilonova/version.hpp"
 #include "problems/problem.hpp"
 #include "tree/octree.hpp"
 
@@ -34,6 +37,7 @@ namespace kilonova {
 
 struct RunOptions {
   bool quiet = false;
+  std::string restart_checkpoint;  // --restart PATH; empty: start from the initial conditions
 };
 
 struct ConservedQuantities {
@@ -103,18 +107,27 @@ class Simulation {
     namespace fs = std::filesystem;
     fs::create_directories(output_.directory);
     write_text_file_atomically(output_.directory + "/used_parameters.yaml", params_.to_yaml());
-    log_.open(output_.directory + "/conserved.csv", std::ios::trunc);
-    log_ << "step,time,dt,mass,momentum_x,momentum_y,momentum_z,kinetic_energy,internal_energy,"
-            "total_energy\n";
-    log_conserved(0.0);
-    if (output_.write_initial) write_snapshot();
+    if (restart_.checkpoint.empty()) {
+      log_.open(conserved_log_path(), std::ios::trunc);
+      log_ << "step,time,dt,mass,momentum_x,momentum_y,momentum_z,kinetic_energy,internal_energy,"
+              "total_energy\n";
+      log_conserved(0.0);
+      if (output_.write_initial) write_snapshot();
+    } else {
+      // The log up to the checkpoint's step, the rows after it dropped.
+      prepare_conserved_log_for_restart(conserved_log_path(), restart_.checkpoint, restart_.run);
+      log_.open(conserved_log_path(), std::ios::app);
+    }
 
     const auto wall_start = std::chrono::steady_clock::now();
+    last_checkpoint_ = wall_start;
     startup_seconds_ = seconds_since(constructed_);
     const StepTimers timers_before_loop = timers_;
-    std::size_t next_output = 0;
+    std::size_t next_output = static_cast<std::size_t>(restart_.run.next_output);
     while (next_output < output_.times.size()) {
+      checkpoint_if_requested(next_output);
       if (time_.stop_after_steps > 0 && step_ >= time_.stop_after_steps) {
+        if (!time_.block_steps) write_checkpoint(next_output);
         write_snapshot();  // a run always ends with a snapshot
         break;
       }
@@ -124,7 +137,8 @@ class Simulation {
       const double target = output_.times[next_output];
       if (time_.block_steps) {
         if (!advance_block_steps(target, wall_start)) {
-          write_snapshot();  // stopped by stop_after_steps
+          write_snapshot();  // stopped by stop_after_steps or a signal
+          checkpoint_if_requested(next_output);
           break;
         }
         write_snapshot();
@@ -164,9 +178,56 @@ class Simulation {
     loop_timers_ = difference(timers_, timers_before_loop);
     write_text_file_atomically(output_.directory + "/timings.json", timings_json());
     if (!options_.quiet) print_summary();
-    if (!options_.quiet || eos_->clamped_evaluations() > 0)
+    if (!options_.quiet || clamped_evaluations() > 0)
       fmt::print("EOS {}: {} evaluations clamped to its valid domain\n", eos_->name(),
-                 eos_->clamped_evaluations());
+                 clamped_evaluations());
+  }
+
+  // Replaces the state set up by the constructor with the checkpoint's (which
+  // check_checkpoint_matches has found to be of this run): run() then
+  // continues where the checkpointed run stood.
+  void restore_state(const Checkpoint& c, const std::string& path) {
+    Particles<D> restored = restored_particles<D>(c.particles);
+    if (restored.size() != real_count() || restored.count_active() != evolved_count_ ||
+        c.run.next_output < 0 || static_cast<std::size_t>(c.run.next_output) > output_.times.size())
+      throw InputError(fmt::format(
+          "{}: checkpoint {} holds {} particles ({} evolved) and output {}, the initial conditions "
+          "have {} ({} evolved) and {} outputs",
+          params_.file(), path, restored.size(), restored.count_active(), c.run.next_output,
+          real_count(), evolved_count_, output_.times.size()));
+    p_ = std::move(restored);
+    const RunState& r = c.run;
+    t_ = r.time, step_ = r.step, snapshot_count_ = static_cast<int>(r.snapshot_count);
+    const auto& q = r.initial_conserved;
+    initial_ = ConservedQuantities{q[0], {q[1], q[2], q[3]}, q[4], q[5], q[6]};
+    updates_ = r.particle_updates, woken_ = r.woken_by_limiter;
+    h_iterations_ = r.h_iterations, initial_h_iterations_ = r.initial_h_iterations;
+    last_force_count_ = r.last_force_count, updates_since_sort_ = r.updates_since_sort;
+    // The constructor's force evaluation counted clamps of its own.
+    clamps_before_restart_ = r.eos_clamped_evaluations - eos_->clamped_evaluations();
+    restart_ = {path, r};
+  }
+
+  // Everything restore_state needs, between two steps.
+  Checkpoint save_state(std::size_t next_output) const {
+    Checkpoint c;
+    c.code_version = version_string, c.code_commit = git_commit;
+    c.dimension = D, c.kernel_name = std::string(Kernel::name);
+    c.time_steps = time_.block_steps ? "block" : "global";
+    c.parameters = params_.flattened();
+    c.particles = checkpoint_particles(p_);
+    RunState& r = c.run;
+    r.time = t_, r.step = step_, r.snapshot_count = snapshot_count_;
+    r.next_output = static_cast<long>(next_output);
+    r.initial_conserved = {initial_.mass,        initial_.momentum[0],    initial_.momentum[1],
+                           initial_.momentum[2], initial_.momentum_scale, initial_.kinetic,
+                           initial_.internal};
+    r.particle_updates = updates_, r.woken_by_limiter = woken_;
+    r.h_iterations = h_iterations_, r.initial_h_iterations = initial_h_iterations_;
+    r.last_force_count = last_force_count_, r.updates_since_sort = updates_since_sort_;
+    r.eos_clamped_evaluations = clamped_evaluations();
+    r.conserved_log_bytes = std::filesystem::file_size(conserved_log_path());
+    return c;
   }
 
   const Particles<D>& particles() const { return p_; }
@@ -180,6 +241,36 @@ class Simulation {
  private:
   static double seconds_since(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+
+  std::string conserved_log_path() const { return output_.directory + "/conserved.csv"; }
+
+  std::int64_t clamped_evaluations() const {
+    return clamps_before_restart_ + eos_->clamped_evaluations();
+  }
+
+  // Called between steps: a checkpoint when the wall-clock interval has
+  // passed, and on SIGTERM or SIGINT a checkpoint and the end of the run
+  // (block-step runs write none: they cannot be restarted yet).
+  void checkpoint_if_requested(std::size_t next_output) {
+    const int signal = stop_signal_received();
+    const bool due = output_.checkpoint_wall_interval > 0.0 &&
+                     seconds_since(last_checkpoint_) >= output_.checkpoint_wall_interval;
+    if (!signal && !due) return;
+    const std::string path = time_.block_steps ? std::string() : write_checkpoint(next_output);
+    if (signal)
+      throw StoppedBySignal(
+          signal, t_, step_, path,
+          fmt::format("stopped by {} at t = {} (step {})", signal_name(signal), t_, step_));
+  }
+
+  std::string write_checkpoint(std::size_t next_output) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::string path = output_.checkpoint_path();
+    kilonova::write_checkpoint(path, save_state(next_output));
+    last_checkpoint_ = std::chrono::steady_clock::now();
+    timers_.io += seconds_since(start);
+    return path;
   }
 
   // Replaces the mirror ghosts, keeps particles in Morton order (memory
@@ -316,6 +407,7 @@ class Simulation {
     start_block_steps(active, now, target - interval_start, tick);
     while (now < ticks_per_interval) {
       if (time_.stop_after_steps > 0 && step_ >= time_.stop_after_steps) return false;
+      if (stop_signal_received()) return false;  // run() ends the run with a snapshot
       if (step_ >= time_.max_steps)
         throw std::runtime_error(
             fmt::format("reached TimeIntegration:max_steps = {} at t = {}", time_.max_steps, t_));
@@ -681,6 +773,14 @@ class Simulation {
   StepTimers loop_timers_;
   std::chrono::steady_clock::time_point constructed_ = std::chrono::steady_clock::now();
   std::ofstream log_;
+  // Checkpoints: the last one's wall time; after restore_state, where the run
+  // was restored from (empty for a fresh run) and its state.
+  std::chrono::steady_clock::time_point last_checkpoint_ = constructed_;
+  struct {
+    std::string checkpoint;
+    RunState run;
+  } restart_;
+  std::int64_t clamps_before_restart_ = 0;
 };
 
 }  // namespace kilonova

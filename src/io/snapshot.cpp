@@ -1,7 +1,6 @@
 #include "io/snapshot.hpp"
 
 #include <fmt/format.h>
-#include <hdf5.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -9,73 +8,13 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "io/hdf5_file.hpp"
+
 namespace kilonova {
 
 namespace {
 
-void check(herr_t status, const char* what) {
-  if (status < 0) throw std::runtime_error(std::string("HDF5 error while writing ") + what);
-}
-
-hid_t check_id(hid_t id, const char* what) {
-  if (id < 0) throw std::runtime_error(std::string("HDF5 error while creating ") + what);
-  return id;
-}
-
-template <class T>
-hid_t native_type();
-template <>
-hid_t native_type<double>() {
-  return H5T_NATIVE_DOUBLE;
-}
-template <>
-hid_t native_type<float>() {
-  return H5T_NATIVE_FLOAT;
-}
-template <>
-hid_t native_type<int>() {
-  return H5T_NATIVE_INT;
-}
-template <>
-hid_t native_type<unsigned>() {
-  return H5T_NATIVE_UINT;
-}
-template <>
-hid_t native_type<std::uint64_t>() {
-  return H5T_NATIVE_UINT64;
-}
-template <>
-hid_t native_type<std::uint8_t>() {
-  return H5T_NATIVE_UINT8;
-}
-
-template <class T>
-void write_attribute(hid_t object, const char* name, const T* values, hsize_t count) {
-  hid_t space = count == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &count, nullptr);
-  hid_t attr =
-      check_id(H5Acreate2(object, name, native_type<T>(), space, H5P_DEFAULT, H5P_DEFAULT), name);
-  check(H5Awrite(attr, native_type<T>(), values), name);
-  H5Aclose(attr);
-  H5Sclose(space);
-}
-
-template <class T>
-void write_attribute(hid_t object, const char* name, T value) {
-  write_attribute(object, name, &value, 1);
-}
-
-// Fixed-length strings: yt and GADGET readers do not accept variable-length ones.
-void write_string_attribute(hid_t object, const char* name, const std::string& value) {
-  hid_t type = H5Tcopy(H5T_C_S1);
-  H5Tset_size(type, std::max<std::size_t>(value.size(), 1));
-  H5Tset_strpad(type, H5T_STR_NULLPAD);
-  hid_t space = H5Screate(H5S_SCALAR);
-  hid_t attr = check_id(H5Acreate2(object, name, type, space, H5P_DEFAULT, H5P_DEFAULT), name);
-  check(H5Awrite(attr, type, value.empty() ? " " : value.c_str()), name);
-  H5Aclose(attr);
-  H5Sclose(space);
-  H5Tclose(type);
-}
+using hdf5::create_group, hdf5::write_attribute, hdf5::write_string_attribute;
 
 // Exponents of mass, length and time (SWIFT's convention for unit attributes).
 struct UnitExponents {
@@ -85,13 +24,7 @@ struct UnitExponents {
 template <class T>
 void write_dataset(hid_t group, const char* name, const std::vector<T>& values, hsize_t columns,
                    const char* description, UnitExponents units) {
-  const hsize_t dims[2] = {values.size() / columns, columns};
-  hid_t space = H5Screate_simple(columns == 1 ? 1 : 2, dims, nullptr);
-  hid_t set = check_id(
-      H5Dcreate2(group, name, native_type<T>(), space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-      name);
-  if (!values.empty())
-    check(H5Dwrite(set, native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), name);
+  hid_t set = hdf5::create_dataset(group, name, values, columns);
   write_string_attribute(set, "Description", description);
   write_attribute(set, "U_M exponent", units.mass);
   write_attribute(set, "U_L exponent", units.length);
@@ -101,12 +34,10 @@ void write_dataset(hid_t group, const char* name, const std::vector<T>& values, 
   write_attribute(set, "h-scale exponent", 0.0f);
   write_attribute(set, "a-scale exponent", 0.0f);
   H5Dclose(set);
-  H5Sclose(space);
 }
 
 void write_header(hid_t file, const SnapshotData& data) {
-  hid_t header =
-      check_id(H5Gcreate2(file, "/Header", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "/Header");
+  hid_t header = create_group(file, "/Header");
   const int n_this[6] = {static_cast<int>(data.size()), 0, 0, 0, 0, 0};
   const unsigned n_total[6] = {static_cast<unsigned>(data.size() & 0xffffffffu), 0, 0, 0, 0, 0};
   const unsigned n_high[6] = {static_cast<unsigned>(data.size() >> 32), 0, 0, 0, 0, 0};
@@ -135,8 +66,7 @@ void write_header(hid_t file, const SnapshotData& data) {
 void write_units(hid_t file, const Units& code_units) {
   // SWIFT's convention: cgs value of one code unit; with the per-dataset
   // exponents a reader converts any field. Code units (dimensionless) write 1.
-  hid_t units =
-      check_id(H5Gcreate2(file, "/Units", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "/Units");
+  hid_t units = create_group(file, "/Units");
   write_attribute(units, "Unit mass in cgs (U_M)", code_units.mass());
   write_attribute(units, "Unit length in cgs (U_L)", code_units.length());
   write_attribute(units, "Unit time in cgs (U_t)", code_units.time());
@@ -147,16 +77,14 @@ void write_units(hid_t file, const Units& code_units) {
 }
 
 void write_parameters(hid_t file, const SnapshotData& data) {
-  hid_t group = check_id(H5Gcreate2(file, "/Parameters", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                         "/Parameters");
+  hid_t group = create_group(file, "/Parameters");
   for (const auto& [name, value] : data.parameters)
     write_string_attribute(group, name.c_str(), value);
   H5Gclose(group);
 }
 
 void write_particles(hid_t file, const SnapshotData& data) {
-  hid_t group =
-      check_id(H5Gcreate2(file, "/PartType0", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "/PartType0");
+  hid_t group = create_group(file, "/PartType0");
   constexpr UnitExponents none{0, 0, 0}, length{0, 1, 0}, velocity{0, 1, -1}, mass{1, 0, 0},
       density{1, -3, 0}, specific_energy{0, 2, -2}, pressure{1, -1, -2};
   write_dataset(group, "Coordinates", data.coordinates, 3, "Particle positions", length);
@@ -177,21 +105,12 @@ void write_particles(hid_t file, const SnapshotData& data) {
 }  // namespace
 
 void write_snapshot(const std::string& path, const SnapshotData& data) {
-  const std::string temporary = path + ".tmp";
-  hid_t file = H5Fcreate(temporary.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (file < 0) throw std::runtime_error("cannot create snapshot file " + temporary);
-  try {
-    write_header(file, data);
-    write_units(file, data.units);
-    write_parameters(file, data);
-    write_particles(file, data);
-  } catch (...) {
-    H5Fclose(file);
-    std::remove(temporary.c_str());
-    throw;
-  }
-  if (H5Fclose(file) < 0) throw std::runtime_error("cannot close snapshot file " + temporary);
-  std::filesystem::rename(temporary, path);
+  hdf5::AtomicFile file(path);
+  write_header(file.id(), data);
+  write_units(file.id(), data.units);
+  write_parameters(file.id(), data);
+  write_particles(file.id(), data);
+  file.commit(false);
 }
 
 void write_text_file_atomically(const std::string& path, const std::string& text) {

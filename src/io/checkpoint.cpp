@@ -1,0 +1,296 @@
+#include "io/checkpoint.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/error.hpp"
+#include "core/params.hpp"
+#include "io/hdf5_file.hpp"
+#include "io/snapshot.hpp"
+
+namespace kilonova {
+
+namespace {
+
+constexpr const char* format_name = "kilonova checkpoint";
+constexpr int format_version = 1;
+
+using hdf5::create_group, hdf5::read_attribute, hdf5::read_string_attribute, hdf5::write_attribute,
+    hdf5::write_string_attribute;
+
+template <class T>
+void write_array(hid_t group, const char* name, const std::vector<T>& values, hsize_t columns) {
+  H5Dclose(hdf5::create_dataset(group, name, values, columns));
+}
+
+void write_run_state(hid_t file, const RunState& r) {
+  hid_t group = create_group(file, "/RunState");
+  write_attribute(group, "Time", r.time);
+  write_attribute(group, "Step", r.step);
+  write_attribute(group, "SnapshotCount", r.snapshot_count);
+  write_attribute(group, "NextOutput", r.next_output);
+  write_attribute(group, "InitialConserved", r.initial_conserved.data(),
+                  r.initial_conserved.size());
+  write_attribute(group, "ParticleUpdates", r.particle_updates);
+  write_attribute(group, "HIterations", r.h_iterations);
+  write_attribute(group, "InitialHIterations", r.initial_h_iterations);
+  write_attribute(group, "WokenByLimiter", r.woken_by_limiter);
+  write_attribute(group, "LastForceCount", r.last_force_count);
+  write_attribute(group, "UpdatesSinceSort", r.updates_since_sort);
+  write_attribute(group, "EosClampedEvaluations", static_cast<long>(r.eos_clamped_evaluations));
+  write_attribute(group, "ConservedLogBytes", r.conserved_log_bytes);
+  H5Gclose(group);
+}
+
+RunState read_run_state(hid_t file) {
+  hid_t group = hdf5::check_id(H5Gopen2(file, "/RunState", H5P_DEFAULT), "/RunState");
+  RunState r;
+  try {
+    r.time = read_attribute<double>(group, "Time");
+    r.step = read_attribute<long>(group, "Step");
+    r.snapshot_count = read_attribute<long>(group, "SnapshotCount");
+    r.next_output = read_attribute<long>(group, "NextOutput");
+    const auto initial =
+        hdf5::read_attribute_array<double>(group, "InitialConserved", r.initial_conserved.size());
+    std::copy(initial.begin(), initial.end(), r.initial_conserved.begin());
+    r.particle_updates = read_attribute<double>(group, "ParticleUpdates");
+    r.h_iterations = read_attribute<double>(group, "HIterations");
+    r.initial_h_iterations = read_attribute<double>(group, "InitialHIterations");
+    r.woken_by_limiter = read_attribute<long>(group, "WokenByLimiter");
+    r.last_force_count = read_attribute<std::uint64_t>(group, "LastForceCount");
+    r.updates_since_sort = read_attribute<double>(group, "UpdatesSinceSort");
+    r.eos_clamped_evaluations = read_attribute<long>(group, "EosClampedEvaluations");
+    r.conserved_log_bytes = read_attribute<std::uint64_t>(group, "ConservedLogBytes");
+  } catch (...) {
+    H5Gclose(group);
+    throw;
+  }
+  H5Gclose(group);
+  return r;
+}
+
+void write_particles(hid_t file, const CheckpointParticles& p) {
+  hid_t group = create_group(file, "/Particles");
+  const hsize_t d = static_cast<hsize_t>(p.dimension);
+  write_array(group, "Position", p.x, d);
+  write_array(group, "Velocity", p.v, d);
+  write_array(group, "Acceleration", p.a, d);
+  write_array(group, "Mass", p.m, 1);
+  write_array(group, "Density", p.rho, 1);
+  write_array(group, "InternalEnergy", p.u, 1);
+  write_array(group, "InternalEnergyRate", p.du, 1);
+  write_array(group, "Pressure", p.P, 1);
+  write_array(group, "SoundSpeed", p.cs, 1);
+  write_array(group, "SmoothingLength", p.h, 1);
+  write_array(group, "GradHFactor", p.omega, 1);
+  write_array(group, "SignalVelocity", p.vsig, 1);
+  write_array(group, "VelocityDivergence", p.divv, 1);
+  write_array(group, "ParticleIDs", p.id, 1);
+  write_array(group, "Frozen", p.frozen, 1);
+  write_array(group, "TimeBin", p.bin, 1);
+  write_array(group, "StepBegin", p.step_begin, 1);
+  write_array(group, "StepLength", p.step_length, 1);
+  H5Gclose(group);
+}
+
+CheckpointParticles read_particles(hid_t file, int dimension, std::size_t n) {
+  hid_t group = hdf5::check_id(H5Gopen2(file, "/Particles", H5P_DEFAULT), "/Particles");
+  CheckpointParticles p;
+  p.dimension = dimension;
+  const std::size_t d = static_cast<std::size_t>(dimension);
+  try {
+    using hdf5::read_dataset;
+    p.x = read_dataset<double>(group, "Position", n, d);
+    p.v = read_dataset<double>(group, "Velocity", n, d);
+    p.a = read_dataset<double>(group, "Acceleration", n, d);
+    p.m = read_dataset<double>(group, "Mass", n, 1);
+    p.rho = read_dataset<double>(group, "Density", n, 1);
+    p.u = read_dataset<double>(group, "InternalEnergy", n, 1);
+    p.du = read_dataset<double>(group, "InternalEnergyRate", n, 1);
+    p.P = read_dataset<double>(group, "Pressure", n, 1);
+    p.cs = read_dataset<double>(group, "SoundSpeed", n, 1);
+    p.h = read_dataset<double>(group, "SmoothingLength", n, 1);
+    p.omega = read_dataset<double>(group, "GradHFactor", n, 1);
+    p.vsig = read_dataset<double>(group, "SignalVelocity", n, 1);
+    p.divv = read_dataset<double>(group, "VelocityDivergence", n, 1);
+    p.id = read_dataset<std::uint64_t>(group, "ParticleIDs", n, 1);
+    p.frozen = read_dataset<std::uint8_t>(group, "Frozen", n, 1);
+    p.bin = read_dataset<std::uint8_t>(group, "TimeBin", n, 1);
+    p.step_begin = read_dataset<std::uint64_t>(group, "StepBegin", n, 1);
+    p.step_length = read_dataset<std::uint64_t>(group, "StepLength", n, 1);
+  } catch (...) {
+    H5Gclose(group);
+    throw;
+  }
+  H5Gclose(group);
+  return p;
+}
+
+Checkpoint read_open_checkpoint(hid_t file) {
+  Checkpoint c;
+  hid_t header = hdf5::check_id(H5Gopen2(file, "/Header", H5P_DEFAULT), "/Header");
+  std::uint64_t count = 0;
+  try {
+    if (read_string_attribute(header, "Format") != format_name)
+      throw std::runtime_error("not a kilonova checkpoint");
+    const int version = read_attribute<int>(header, "FormatVersion");
+    if (version != format_version)
+      throw std::runtime_error(fmt::format("checkpoint format version {} (this build reads {})",
+                                           version, format_version));
+    c.code_version = read_string_attribute(header, "CodeVersion");
+    c.code_commit = read_string_attribute(header, "CodeCommit");
+    c.dimension = read_attribute<int>(header, "Dimension");
+    c.kernel_name = read_string_attribute(header, "KernelName");
+    c.time_steps = read_string_attribute(header, "TimeSteps");
+    count = read_attribute<std::uint64_t>(header, "ParticleCount");
+  } catch (...) {
+    H5Gclose(header);
+    throw;
+  }
+  H5Gclose(header);
+  if (c.dimension < 1 || c.dimension > 3) throw std::runtime_error("bad Dimension");
+  c.run = read_run_state(file);
+  hid_t parameters = hdf5::check_id(H5Gopen2(file, "/Parameters", H5P_DEFAULT), "/Parameters");
+  try {
+    c.parameters = hdf5::read_string_attributes(parameters);
+  } catch (...) {
+    H5Gclose(parameters);
+    throw;
+  }
+  H5Gclose(parameters);
+  c.particles = read_particles(file, c.dimension, count);
+  return c;
+}
+
+// Numbers compare by value ("0.2" and "2e-1" are the same time), other
+// parameters by their text.
+bool same_parameter_value(const std::string& a, const std::string& b) {
+  if (a == b) return true;
+  char* end_a = nullptr;
+  char* end_b = nullptr;
+  const double x = std::strtod(a.c_str(), &end_a);
+  const double y = std::strtod(b.c_str(), &end_b);
+  return !a.empty() && !b.empty() && *end_a == '\0' && *end_b == '\0' && x == y;
+}
+
+}  // namespace
+
+void write_checkpoint(const std::string& path, const Checkpoint& c) {
+  hdf5::AtomicFile file(path);
+  hid_t header = create_group(file.id(), "/Header");
+  write_string_attribute(header, "Format", format_name);
+  write_attribute(header, "FormatVersion", format_version);
+  write_string_attribute(header, "CodeVersion", c.code_version);
+  write_string_attribute(header, "CodeCommit", c.code_commit);
+  write_attribute(header, "Dimension", c.dimension);
+  write_string_attribute(header, "KernelName", c.kernel_name);
+  write_string_attribute(header, "TimeSteps", c.time_steps);
+  write_attribute(header, "ParticleCount", static_cast<std::uint64_t>(c.particles.size()));
+  H5Gclose(header);
+  write_run_state(file.id(), c.run);
+  hid_t parameters = create_group(file.id(), "/Parameters");
+  for (const auto& [name, value] : c.parameters)
+    write_string_attribute(parameters, name.c_str(), value);
+  H5Gclose(parameters);
+  write_particles(file.id(), c.particles);
+  file.commit(true);
+}
+
+Checkpoint read_checkpoint(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path))
+    throw InputError(fmt::format("{}: checkpoint file not found", path));
+  const hdf5::QuietErrors quiet;
+  hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0) throw InputError(fmt::format("{}: not a readable HDF5 checkpoint", path));
+  try {
+    Checkpoint c = read_open_checkpoint(file);
+    H5Fclose(file);
+    return c;
+  } catch (const std::runtime_error& e) {
+    H5Fclose(file);
+    throw InputError(fmt::format("{}: unusable checkpoint ({})", path, e.what()));
+  }
+}
+
+bool may_differ_on_restart(const std::string& section_key) {
+  static const char* const allowed[] = {
+      "Output:directory", "Output:status_every", "Output:checkpoint_wall_interval",
+      "TimeIntegration:stop_after_steps", "TimeIntegration:max_steps"};
+  for (const char* key : allowed)
+    if (section_key == key) return true;
+  return false;
+}
+
+void check_checkpoint_matches(const Checkpoint& c, const std::string& path,
+                              const Parameters& params) {
+  const auto mismatch = [&](const std::string& what) {
+    throw InputError(
+        fmt::format("{}: checkpoint {} does not match: {}; a restart may change only {}",
+                    params.file(), path, what,
+                    "Output:directory, Output:status_every, Output:checkpoint_wall_interval, "
+                    "TimeIntegration:stop_after_steps and TimeIntegration:max_steps"));
+  };
+  if (c.dimension != params.integer("Problem", "dimension"))
+    mismatch(fmt::format("it is of a {}D run, the file asks for {}D", c.dimension,
+                         params.integer("Problem", "dimension")));
+  if (c.kernel_name != params.string("SPH", "kernel"))
+    mismatch(fmt::format("it was run with kernel {}, the file asks for {}", c.kernel_name,
+                         params.string("SPH", "kernel")));
+  const std::map<std::string, std::string> stored(c.parameters.begin(), c.parameters.end());
+  std::map<std::string, std::string> given;
+  for (const auto& [key, value] : params.flattened()) given[key] = value;
+  for (const auto& [key, value] : given) {
+    if (may_differ_on_restart(key)) continue;
+    const auto it = stored.find(key);
+    if (it == stored.end())
+      mismatch(fmt::format("{} = {} is not among its parameters", key, value));
+    if (!same_parameter_value(it->second, value))
+      mismatch(fmt::format("{} was {}, now {}", key, it->second, value));
+  }
+  for (const auto& [key, value] : stored)
+    if (!may_differ_on_restart(key) && !given.count(key))
+      mismatch(fmt::format("it has {} = {}, which this run does not know", key, value));
+}
+
+void prepare_conserved_log_for_restart(const std::string& log_path,
+                                       const std::string& checkpoint_path, const RunState& run) {
+  namespace fs = std::filesystem;
+  const fs::path source = fs::path(checkpoint_path).parent_path() / "conserved.csv";
+  const auto fail = [&](const std::string& why) {
+    throw InputError(
+        fmt::format("{}: {}; a restart continues the conserved-quantity log of the "
+                    "run up to the checkpoint's step {}",
+                    source.string(), why, run.step));
+  };
+  std::error_code error;
+  const auto size = fs::file_size(source, error);
+  if (error) fail("cannot read it");
+  if (size < run.conserved_log_bytes)
+    fail(fmt::format("it has {} bytes, the checkpoint was written at {}", size,
+                     run.conserved_log_bytes));
+  std::string prefix(run.conserved_log_bytes, '\0');
+  {
+    std::ifstream in(source, std::ios::binary);
+    if (!in.read(prefix.data(), static_cast<std::streamsize>(prefix.size())))
+      fail("cannot read it");
+  }
+  // Its last row must be that of the checkpoint's step.
+  const auto last_row_start =
+      prefix.size() < 2 ? std::string::npos : prefix.rfind('\n', prefix.size() - 2);
+  const std::string step_field = std::to_string(run.step) + ",";
+  if (prefix.empty() || prefix.back() != '\n' || last_row_start == std::string::npos ||
+      prefix.compare(last_row_start + 1, step_field.size(), step_field) != 0)
+    fail("its rows do not end with that step at the length the checkpoint recorded");
+  if (fs::exists(log_path) && fs::equivalent(source, log_path))
+    fs::resize_file(log_path, run.conserved_log_bytes);
+  else
+    write_text_file_atomically(log_path, prefix);
+}
+
+}  // namespace kilonova
