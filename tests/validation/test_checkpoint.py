@@ -1,0 +1,282 @@
+"""Checkpoint and restart (issue 7, serial part): a run stopped and restarted
+from its checkpoint writes, byte for byte, the particle data and the
+conserved-quantity log of the uninterrupted run; SIGTERM and SIGINT end a run
+cleanly with a checkpoint and a message saying how to continue; a run killed
+with SIGKILL at random moments leaves only complete files under final names
+and can be resumed; and the particle data do not depend on the number of
+OpenMP threads."""
+
+from __future__ import annotations
+
+import os
+import random
+import re
+import shlex
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import h5py
+import pytest
+
+from conftest import ENGINE, PROBLEMS
+
+# Small versions of the 1D Sod tube, a 2D blast in a box with reflecting
+# walls (mirror ghosts are rebuilt on restart) and the 3D Sedov blast.
+CASES = {
+    "sod1d": ("sod", ["Problem:resolution=200"]),
+    "sedov2d_walls": ("sedov2d", ["Problem:particles_per_side=32", "Boundary:x=reflecting",
+                                  "Boundary:y=reflecting"]),
+    "sedov3d": ("sedov3d", ["Problem:particles_per_side=12"]),
+}
+
+# The runs here are tiny: a thread that waits for work should sleep rather
+# than spin, or two threads on a loaded 2-core machine take seconds per step.
+QUIET_THREADS = {"OMP_WAIT_POLICY": "passive"}
+
+
+def engine_command(problem, directory, overrides, restart=None):
+    command = [str(ENGINE), "run", str(PROBLEMS / f"{problem}.yaml"), "-P",
+               f"Output:directory={directory}", "--quiet"]
+    for item in overrides:
+        command += ["-P", item]
+    if restart is not None:
+        command += ["--restart", str(restart)]
+    return command
+
+
+def environment(threads):
+    return {**os.environ, **QUIET_THREADS, "OMP_NUM_THREADS": str(threads)}
+
+
+def run(problem, directory, overrides=(), restart=None, threads=1, expect=0):
+    if not ENGINE.exists():
+        pytest.fail(f"{ENGINE} is missing: run `make build` first")
+    result = subprocess.run(engine_command(problem, directory, overrides, restart),
+                            capture_output=True, text=True, env=environment(threads), timeout=300)
+    assert result.returncode == expect, f"exit {result.returncode}:\n{result.stderr[-3000:]}"
+    return result
+
+
+def snapshot_names(directory):
+    return sorted(p.name for p in Path(directory).glob("snapshot_*.hdf5"))
+
+
+def particle_data(path):
+    """Every /PartType0 dataset of a snapshot: name -> (dtype, shape, bytes)."""
+    with h5py.File(path, "r") as f:
+        return {name: (d.dtype.str, d.shape, d[...].tobytes())
+                for name, d in f["PartType0"].items()}
+
+
+def assert_same_particle_data(a, b):
+    data_a, data_b = particle_data(a), particle_data(b)
+    assert sorted(data_a) == sorted(data_b)
+    for name in data_a:
+        assert data_a[name] == data_b[name], f"{name} differs between {a} and {b}"
+
+
+def assert_same_runs(reference, other):
+    """Same snapshots, particle data byte for byte, and the same conserved.csv."""
+    names = snapshot_names(reference)
+    assert len(names) >= 2 and snapshot_names(other) == names
+    for name in names:
+        assert_same_particle_data(Path(reference) / name, Path(other) / name)
+    assert (Path(other) / "conserved.csv").read_bytes() == \
+        (Path(reference) / "conserved.csv").read_bytes()
+
+
+def step_count(directory):
+    """Steps of a finished run: its conserved.csv has one row per step after the header."""
+    return len((Path(directory) / "conserved.csv").read_text().splitlines()) - 2
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    """Each case run to the end on one thread (shared by the restart and thread tests)."""
+    cache = {}
+
+    def get(case):
+        if case not in cache:
+            problem, overrides = CASES[case]
+            directory = tmp_path_factory.mktemp(f"full_{case}")
+            run(problem, directory, overrides)
+            cache[case] = directory
+        return cache[case]
+
+    return get
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_stopped_and_restarted_run_equals_the_uninterrupted_run(case, tmp_path, uninterrupted):
+    problem, overrides = CASES[case]
+    reference = uninterrupted(case)
+    stop = 2 * step_count(reference) // 5
+    run(problem, tmp_path, [*overrides, f"TimeIntegration:stop_after_steps={stop}"])
+    checkpoint = tmp_path / "checkpoint.hdf5"
+    with h5py.File(checkpoint, "r") as f:
+        assert f["RunState"].attrs["Step"] == stop
+    # It ended with a snapshot before the end time, which the restart overwrites.
+    with h5py.File(tmp_path / snapshot_names(tmp_path)[-1], "r") as stopped, \
+            h5py.File(reference / snapshot_names(reference)[-1], "r") as final:
+        assert stopped["Header"].attrs["Time"] < final["Header"].attrs["Time"]
+    run(problem, tmp_path, overrides, restart=checkpoint)
+    assert_same_runs(reference, tmp_path)
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+def test_chained_restarts_into_another_directory(tmp_path, uninterrupted):
+    """Two stops and restarts, the last into a new output directory: the
+    conserved log there continues the one next to the checkpoint."""
+    problem, overrides = CASES["sod1d"]
+    reference = uninterrupted("sod1d")
+    steps = step_count(reference)
+    first, second = tmp_path / "first", tmp_path / "second"
+    run(problem, first, [*overrides, f"TimeIntegration:stop_after_steps={steps // 3}"])
+    run(problem, first, [*overrides, f"TimeIntegration:stop_after_steps={2 * steps // 3}"],
+        restart=first / "checkpoint.hdf5")
+    run(problem, second, overrides, restart=first / "checkpoint.hdf5")
+    assert (second / "conserved.csv").read_bytes() == (reference / "conserved.csv").read_bytes()
+    final = snapshot_names(reference)[-1]
+    assert_same_particle_data(reference / final, second / final)
+
+
+def test_restart_refuses_a_checkpoint_of_other_physics(tmp_path):
+    problem, overrides = CASES["sod1d"]
+    run(problem, tmp_path, [*overrides, "TimeIntegration:stop_after_steps=5"])
+    checkpoint = tmp_path / "checkpoint.hdf5"
+    result = run(problem, tmp_path / "b", ["Problem:resolution=210"], restart=checkpoint, expect=2)
+    assert re.fullmatch(r"kilonova: error: \S+sod\.yaml: checkpoint \S+ does not match: "
+                        r"Problem:resolution was 200, now 210; .*\n", result.stderr)
+    result = run("sedov2d", tmp_path / "c", CASES["sedov2d_walls"][1], restart=checkpoint,
+                 expect=2)
+    assert "it is of a 1D run, the file asks for 2D" in result.stderr
+    assert len(result.stderr.splitlines()) == 1
+    for bad in (tmp_path / "missing.hdf5", tmp_path / "conserved.csv"):
+        result = run(problem, tmp_path / "d", overrides, restart=bad, expect=2)
+        assert result.stderr.startswith(f"kilonova: error: {bad}: ")
+        assert len(result.stderr.splitlines()) == 1
+    result = subprocess.run([str(ENGINE), "run", str(PROBLEMS / "sod.yaml"), "--restart"],
+                            capture_output=True, text=True)
+    assert result.returncode == 2 and "--restart: expects a checkpoint file" in result.stderr
+    result = run(problem, tmp_path / "e", [*overrides, "TimeIntegration:time_steps=block"],
+                 restart=checkpoint, expect=2)
+    assert "block is not supported yet" in result.stderr
+
+
+# Long enough (about a second on one core) to be stopped in the step loop.
+LONG_SOD = ["Problem:resolution=1600"]
+
+
+def start(directory, overrides):
+    return subprocess.Popen(engine_command("sod", directory, overrides), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=environment(1))
+
+
+def wait_for_steps(directory, steps, process):
+    """Waits until the run has logged `steps` steps."""
+    log = Path(directory) / "conserved.csv"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and process.poll() is None:
+        if log.exists() and len(log.read_text().splitlines()) > steps + 1:
+            return
+        time.sleep(0.005)
+    pytest.fail("the run ended or stalled before it could be signalled")
+
+
+@pytest.mark.parametrize("signal_number", [signal.SIGTERM, signal.SIGINT])
+def test_signal_stops_the_run_with_a_checkpoint_and_how_to_continue(signal_number, tmp_path):
+    process = start(tmp_path, LONG_SOD)
+    wait_for_steps(tmp_path, 20, process)
+    process.send_signal(signal_number)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 128 + signal_number
+    name = signal.Signals(signal_number).name
+    match = re.fullmatch(rf"kilonova: stopped by {name} at t = (\S+) \(step (\d+)\); checkpoint "
+                         r"written to (\S+); continue with: (kilonova run .*)\n", stderr)
+    assert match, stderr
+    checkpoint = Path(match[3])
+    assert checkpoint == tmp_path / "checkpoint.hdf5"
+    with h5py.File(checkpoint, "r") as f:
+        assert f["RunState"].attrs["Step"] == int(match[2])
+        assert f["RunState"].attrs["Time"] == float(match[1])
+        assert f["Particles/Position"].shape[0] == f["Header"].attrs["ParticleCount"] > 0
+    last_row = (tmp_path / "conserved.csv").read_text().splitlines()[-1]
+    assert last_row.split(",")[0] == match[2]
+    # The printed command continues the run to its end.
+    command = shlex.split(match[4])
+    assert command[-2:] == ["--restart", str(checkpoint)]
+    result = subprocess.run([str(ENGINE), *command[1:]], capture_output=True, text=True,
+                            env=environment(1), timeout=300)
+    assert result.returncode == 0, result.stderr
+    with h5py.File(sorted(tmp_path.glob("snapshot_*.hdf5"))[-1], "r") as f:
+        assert f["Header"].attrs["Time"] == 0.2
+
+
+def test_signal_stops_a_block_step_run_without_a_checkpoint(tmp_path):
+    process = start(tmp_path, [*LONG_SOD, "TimeIntegration:time_steps=block"])
+    wait_for_steps(tmp_path, 20, process)
+    process.send_signal(signal.SIGTERM)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 128 + signal.SIGTERM
+    assert re.fullmatch(r"kilonova: stopped by SIGTERM at t = \S+ \(step \d+\); no checkpoint "
+                        r"written: block time steps cannot be restarted yet\n", stderr), stderr
+    assert not (tmp_path / "checkpoint.hdf5").exists()
+    particle_data(sorted(tmp_path.glob("snapshot_*.hdf5"))[-1])  # the closing snapshot reads
+
+
+SNAPSHOT_DATASETS = {"Coordinates", "Velocities", "Masses", "Density", "InternalEnergy",
+                     "Pressure", "SmoothingLength", "SoundSpeed", "ParticleIDs", "Frozen"}
+CHECKPOINT_DATASETS = {"Position", "Velocity", "Acceleration", "Mass", "Density",
+                       "InternalEnergy", "InternalEnergyRate", "Pressure", "SoundSpeed",
+                       "SmoothingLength", "GradHFactor", "SignalVelocity", "VelocityDivergence",
+                       "ParticleIDs", "Frozen", "TimeBin", "StepBegin", "StepLength"}
+
+
+def assert_complete(path, group, names, rows):
+    with h5py.File(path, "r") as f:
+        assert set(f[group]) == names, path
+        for name in names:
+            assert f[group][name].shape[0] == rows, (path, name)
+            f[group][name][...]  # every byte of it reads
+
+
+def test_run_killed_at_random_moments_leaves_complete_files_and_resumes(tmp_path):
+    # Many snapshots and a checkpoint every 20 ms, so that kills land in writes too.
+    overrides = [*LONG_SOD, "Output:interval=0.01", "Output:checkpoint_wall_interval=0.02"]
+    reference = tmp_path / "reference"
+    run("sod", reference, overrides)
+    rows = particle_data(reference / "snapshot_0000.hdf5")["Masses"][1][0]
+    rng = random.Random(20261213)
+    for trial in range(4):
+        directory = tmp_path / f"killed_{trial}"
+        process = start(directory, overrides)
+        checkpoint = directory / "checkpoint.hdf5"
+        deadline = time.monotonic() + 60
+        while not checkpoint.exists() and process.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.002)
+        time.sleep(rng.uniform(0.0, 0.6))
+        process.kill()
+        process.communicate()
+        assert process.returncode == -signal.SIGKILL, "the run ended before it was killed"
+        for snapshot in directory.glob("snapshot_*.hdf5"):
+            assert_complete(snapshot, "PartType0", SNAPSHOT_DATASETS, rows)
+        assert_complete(checkpoint, "Particles", CHECKPOINT_DATASETS, rows)
+        # Leftovers of interrupted writes only ever carry the temporary suffix.
+        for leftover in directory.iterdir():
+            assert leftover.suffix in {".hdf5", ".csv", ".yaml", ".tmp"}, leftover
+        run("sod", directory, overrides, restart=checkpoint)
+        assert_same_runs(reference, directory)
+
+
+@pytest.mark.parametrize("case", [*sorted(CASES), "sod1d_block"])
+def test_particle_data_do_not_depend_on_the_thread_count(case, tmp_path, uninterrupted):
+    if case == "sod1d_block":
+        problem, overrides = "sod", [*CASES["sod1d"][1], "TimeIntegration:time_steps=block"]
+        one_thread = tmp_path / "one"
+        run(problem, one_thread, overrides)
+    else:
+        (problem, overrides), one_thread = CASES[case], uninterrupted(case)
+    run(problem, tmp_path / "two", overrides, threads=2)
+    assert_same_runs(one_thread, tmp_path / "two")
