@@ -85,8 +85,6 @@ CommandLine parse_command_line(int argc, char** argv) {
 
 // The command that continues a stopped run: the same file and overrides.
 std::string how_to_continue(const CommandLine& cl, const kilonova::StoppedBySignal& stop) {
-  if (stop.checkpoint.empty())
-    return "no checkpoint written: block time steps cannot be restarted yet";
   std::string command = "kilonova run " + cl.file;
   for (const std::string& item : cl.overrides) command += " -P " + item;
   if (cl.quiet) command += " --quiet";

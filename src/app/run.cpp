@@ -28,11 +28,6 @@ void run_in_dimension(const Parameters& params, const RunOptions& options,
 std::optional<Checkpoint> checkpoint_to_restart(const Parameters& params,
                                                 const RunOptions& options) {
   if (options.restart_checkpoint.empty()) return std::nullopt;
-  if (params.string("TimeIntegration", "time_steps") == "block")
-    throw InputError(params.file() +
-                     ": --restart with TimeIntegration:time_steps=block is not supported yet (a "
-                     "block step's state includes the tree of the last sort and the force "
-                     "partners of the last evaluation, which checkpoints do not hold)");
   Checkpoint checkpoint = read_checkpoint(options.restart_checkpoint);
   check_checkpoint_matches(checkpoint, options.restart_checkpoint, params);
   if (checkpoint.code_commit != git_commit)

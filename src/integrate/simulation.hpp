@@ -10,9 +10,11 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "boundary/boundary.hpp"
@@ -126,8 +128,8 @@ class Simulation {
     std::size_t next_output = static_cast<std::size_t>(restart_.run.next_output);
     while (next_output < output_.times.size()) {
       checkpoint_if_requested(next_output);
-      if (time_.stop_after_steps > 0 && step_ >= time_.stop_after_steps) {
-        if (!time_.block_steps) write_checkpoint(next_output);
+      // (Block steps stop inside the interval, after the checkpoint of its first tick.)
+      if (!time_.block_steps && time_.stop_after_steps > 0 && step_ >= time_.stop_after_steps) {
         write_snapshot();  // a run always ends with a snapshot
         break;
       }
@@ -136,9 +138,8 @@ class Simulation {
             fmt::format("reached TimeIntegration:max_steps = {} at t = {}", time_.max_steps, t_));
       const double target = output_.times[next_output];
       if (time_.block_steps) {
-        if (!advance_block_steps(target, wall_start)) {
-          write_snapshot();  // stopped by stop_after_steps or a signal
-          checkpoint_if_requested(next_output);
+        if (!advance_block_steps(target, wall_start, std::exchange(block_resume_, {}))) {
+          write_snapshot();  // stopped by stop_after_steps
           break;
         }
         write_snapshot();
@@ -206,10 +207,25 @@ class Simulation {
     // The constructor's force evaluation counted clamps of its own.
     clamps_before_restart_ = r.eos_clamped_evaluations - eos_->clamped_evaluations();
     restart_ = {path, r};
+    if (!time_.block_steps) return;
+    block_resume_ = BlockPosition{r.block_interval_start, r.block_tick};
+    if (has_mirror_walls()) return;  // the tree is rebuilt at every tick
+    // The first tick refits the tree of the last sort: rebuild it from that sort's keys.
+    if (c.tree_keys.size() != p_.size())
+      throw InputError(fmt::format("{}: checkpoint {} lacks the tree keys of its particles",
+                                   params_.file(), path));
+    keys_ = c.tree_keys;
+    tree_.build(p_.x, keys_, box_);
   }
 
   // Everything restore_state needs, between two steps.
-  Checkpoint save_state(std::size_t next_output) const {
+  // Block steps: between two ticks of an interval (start time and tick).
+  struct BlockPosition {
+    double interval_start = 0.0;
+    Tick now = 0;
+  };
+
+  Checkpoint save_state(std::size_t next_output, BlockPosition at = {}) const {
     Checkpoint c;
     c.code_version = version_string, c.code_commit = git_commit;
     c.dimension = D, c.kernel_name = std::string(Kernel::name);
@@ -227,6 +243,8 @@ class Simulation {
     r.last_force_count = last_force_count_, r.updates_since_sort = updates_since_sort_;
     r.eos_clamped_evaluations = clamped_evaluations();
     r.conserved_log_bytes = std::filesystem::file_size(conserved_log_path());
+    r.block_interval_start = at.interval_start, r.block_tick = at.now;
+    if (time_.block_steps && !has_mirror_walls()) c.tree_keys = keys_;
     return c;
   }
 
@@ -245,29 +263,38 @@ class Simulation {
 
   std::string conserved_log_path() const { return output_.directory + "/conserved.csv"; }
 
+  std::size_t output_index(double output_time) const {
+    return static_cast<std::size_t>(
+        std::find(output_.times.begin(), output_.times.end(), output_time) - output_.times.begin());
+  }
+
   std::int64_t clamped_evaluations() const {
     return clamps_before_restart_ + eos_->clamped_evaluations();
   }
 
   // Called between steps: a checkpoint when the wall-clock interval has
-  // passed, and on SIGTERM or SIGINT a checkpoint and the end of the run
-  // (block-step runs write none: they cannot be restarted yet).
-  void checkpoint_if_requested(std::size_t next_output) {
+  // passed or stop_after_steps ends the run, and on SIGTERM or SIGINT a
+  // checkpoint and the end of the run. Block steps checkpoint only between
+  // two ticks of an interval (`at`): at its start the opening kicks need the
+  // force partners of the last evaluation, which checkpoints do not hold.
+  void checkpoint_if_requested(std::size_t next_output, std::optional<BlockPosition> at = {}) {
+    if (time_.block_steps && !at) return;
     const int signal = stop_signal_received();
     const bool due = output_.checkpoint_wall_interval > 0.0 &&
                      seconds_since(last_checkpoint_) >= output_.checkpoint_wall_interval;
-    if (!signal && !due) return;
-    const std::string path = time_.block_steps ? std::string() : write_checkpoint(next_output);
+    const bool stopping = time_.stop_after_steps > 0 && step_ >= time_.stop_after_steps;
+    if (!signal && !due && !stopping) return;
+    const std::string path = write_checkpoint(next_output, at.value_or(BlockPosition{}));
     if (signal)
       throw StoppedBySignal(
           signal, t_, step_, path,
           fmt::format("stopped by {} at t = {} (step {})", signal_name(signal), t_, step_));
   }
 
-  std::string write_checkpoint(std::size_t next_output) {
+  std::string write_checkpoint(std::size_t next_output, BlockPosition at) {
     const auto start = std::chrono::steady_clock::now();
     const std::string path = output_.checkpoint_path();
-    kilonova::write_checkpoint(path, save_state(next_output));
+    kilonova::write_checkpoint(path, save_state(next_output, at));
     last_checkpoint_ = std::chrono::steady_clock::now();
     timers_.io += seconds_since(start);
     return path;
@@ -396,18 +423,20 @@ class Simulation {
   // their neighbours, the closing half kick, a new bin (time-step criterion,
   // alignment, limiter) and the opening half kick; their inactive neighbours
   // whose steps are too long are woken. False if stop_after_steps ended it.
-  bool advance_block_steps(double target, std::chrono::steady_clock::time_point wall_start) {
-    const double interval_start = t_;
+  // With `resume` (a restart), the interval is taken up between two ticks.
+  bool advance_block_steps(double target, std::chrono::steady_clock::time_point wall_start,
+                           std::optional<BlockPosition> resume = {}) {
+    const double interval_start = resume ? resume->interval_start : t_;
     const double tick = (target - interval_start) / static_cast<double>(ticks_per_interval);
-    Tick now = 0;
+    Tick now = resume ? resume->now : 0;
     // Every particle is synchronised here, and the last force evaluation was of all.
     std::vector<std::uint32_t> active = evolved_particles(p_);
-    if (last_force_count_ != active.size())
+    if (!resume && last_force_count_ != active.size())
       throw std::logic_error("block steps: an interval must start with every particle's forces");
-    start_block_steps(active, now, target - interval_start, tick);
+    if (!resume) start_block_steps(active, now, target - interval_start, tick);
     while (now < ticks_per_interval) {
+      checkpoint_if_requested(output_index(target), BlockPosition{interval_start, now});
       if (time_.stop_after_steps > 0 && step_ >= time_.stop_after_steps) return false;
-      if (stop_signal_received()) return false;  // run() ends the run with a snapshot
       if (step_ >= time_.max_steps)
         throw std::runtime_error(
             fmt::format("reached TimeIntegration:max_steps = {} at t = {}", time_.max_steps, t_));
@@ -781,6 +810,7 @@ class Simulation {
     RunState run;
   } restart_;
   std::int64_t clamps_before_restart_ = 0;
+  std::optional<BlockPosition> block_resume_;  // block steps: the tick a restart resumes at
 };
 
 }  // namespace kilonova

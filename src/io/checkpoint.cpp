@@ -45,6 +45,8 @@ void write_run_state(hid_t file, const RunState& r) {
   write_attribute(group, "UpdatesSinceSort", r.updates_since_sort);
   write_attribute(group, "EosClampedEvaluations", static_cast<long>(r.eos_clamped_evaluations));
   write_attribute(group, "ConservedLogBytes", r.conserved_log_bytes);
+  write_attribute(group, "BlockIntervalStart", r.block_interval_start);
+  write_attribute(group, "BlockTick", r.block_tick);
   H5Gclose(group);
 }
 
@@ -67,6 +69,8 @@ RunState read_run_state(hid_t file) {
     r.updates_since_sort = read_attribute<double>(group, "UpdatesSinceSort");
     r.eos_clamped_evaluations = read_attribute<long>(group, "EosClampedEvaluations");
     r.conserved_log_bytes = read_attribute<std::uint64_t>(group, "ConservedLogBytes");
+    r.block_interval_start = read_attribute<double>(group, "BlockIntervalStart");
+    r.block_tick = read_attribute<std::uint64_t>(group, "BlockTick");
   } catch (...) {
     H5Gclose(group);
     throw;
@@ -165,6 +169,8 @@ Checkpoint read_open_checkpoint(hid_t file) {
   }
   H5Gclose(parameters);
   c.particles = read_particles(file, c.dimension, count);
+  if (H5Lexists(file, "/TreeKeys", H5P_DEFAULT) > 0)
+    c.tree_keys = hdf5::read_dataset<std::uint64_t>(file, "/TreeKeys", count, 1);
   return c;
 }
 
@@ -199,6 +205,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
     write_string_attribute(parameters, name.c_str(), value);
   H5Gclose(parameters);
   write_particles(file.id(), c.particles);
+  if (!c.tree_keys.empty()) write_array(file.id(), "/TreeKeys", c.tree_keys, 1);
   file.commit(true);
 }
 

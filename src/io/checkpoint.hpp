@@ -45,6 +45,9 @@ struct RunState {
   double updates_since_sort = 0.0;
   std::int64_t eos_clamped_evaluations = 0;
   std::uint64_t conserved_log_bytes = 0;  // length of conserved.csv, ending with this step's row
+  // Block time steps: the output interval's start time and the tick within it.
+  double block_interval_start = 0.0;
+  std::uint64_t block_tick = 0;
 };
 
 struct Checkpoint {
@@ -55,6 +58,9 @@ struct Checkpoint {
   RunState run;
   std::vector<std::pair<std::string, std::string>> parameters;  // "Section:key" -> YAML text
   CheckpointParticles particles;
+  // Block steps without mirror ghosts: the Morton keys of the last tree sort,
+  // per particle, from which the tree that later ticks refit is rebuilt.
+  std::vector<std::uint64_t> tree_keys;
 };
 
 // Atomic and durable: `path`.tmp is written, synced and renamed to `path`.

@@ -1,10 +1,10 @@
 """Checkpoint and restart (issue 7, serial part): a run stopped and restarted
 from its checkpoint writes, byte for byte, the particle data and the
-conserved-quantity log of the uninterrupted run; SIGTERM and SIGINT end a run
-cleanly with a checkpoint and a message saying how to continue; a run killed
-with SIGKILL at random moments leaves only complete files under final names
-and can be resumed; and the particle data do not depend on the number of
-OpenMP threads."""
+conserved-quantity log of the uninterrupted run, with global and with block
+time steps; SIGTERM and SIGINT end a run cleanly with a checkpoint and a
+message saying how to continue; a run killed with SIGKILL at random moments
+leaves only complete files under final names and can be resumed; and the
+particle data do not depend on the number of OpenMP threads."""
 
 from __future__ import annotations
 
@@ -30,6 +30,8 @@ CASES = {
                                   "Boundary:y=reflecting"]),
     "sedov3d": ("sedov3d", ["Problem:particles_per_side=12"]),
 }
+
+BLOCK = "TimeIntegration:time_steps=block"
 
 # The runs here are tiny: a thread that waits for work should sleep rather
 # than spin, or two threads on a loaded 2-core machine take seconds per step.
@@ -92,26 +94,33 @@ def step_count(directory):
     return len((Path(directory) / "conserved.csv").read_text().splitlines()) - 2
 
 
+def case_setup(case, time_steps):
+    problem, overrides = CASES[case]
+    return problem, [*overrides, f"TimeIntegration:time_steps={time_steps}"]
+
+
 @pytest.fixture(scope="module")
 def uninterrupted(tmp_path_factory):
     """Each case run to the end on one thread (shared by the restart and thread tests)."""
     cache = {}
 
-    def get(case):
-        if case not in cache:
-            problem, overrides = CASES[case]
-            directory = tmp_path_factory.mktemp(f"full_{case}")
+    def get(case, time_steps):
+        if (case, time_steps) not in cache:
+            problem, overrides = case_setup(case, time_steps)
+            directory = tmp_path_factory.mktemp(f"full_{case}_{time_steps}")
             run(problem, directory, overrides)
-            cache[case] = directory
-        return cache[case]
+            cache[case, time_steps] = directory
+        return cache[case, time_steps]
 
     return get
 
 
+@pytest.mark.parametrize("time_steps", ["global", "block"])
 @pytest.mark.parametrize("case", sorted(CASES))
-def test_stopped_and_restarted_run_equals_the_uninterrupted_run(case, tmp_path, uninterrupted):
-    problem, overrides = CASES[case]
-    reference = uninterrupted(case)
+def test_stopped_and_restarted_run_equals_the_uninterrupted_run(case, time_steps, tmp_path,
+                                                                 uninterrupted):
+    problem, overrides = case_setup(case, time_steps)
+    reference = uninterrupted(case, time_steps)
     stop = 2 * step_count(reference) // 5
     run(problem, tmp_path, [*overrides, f"TimeIntegration:stop_after_steps={stop}"])
     checkpoint = tmp_path / "checkpoint.hdf5"
@@ -129,8 +138,8 @@ def test_stopped_and_restarted_run_equals_the_uninterrupted_run(case, tmp_path, 
 def test_chained_restarts_into_another_directory(tmp_path, uninterrupted):
     """Two stops and restarts, the last into a new output directory: the
     conserved log there continues the one next to the checkpoint."""
-    problem, overrides = CASES["sod1d"]
-    reference = uninterrupted("sod1d")
+    problem, overrides = case_setup("sod1d", "global")
+    reference = uninterrupted("sod1d", "global")
     steps = step_count(reference)
     first, second = tmp_path / "first", tmp_path / "second"
     run(problem, first, [*overrides, f"TimeIntegration:stop_after_steps={steps // 3}"])
@@ -143,7 +152,7 @@ def test_chained_restarts_into_another_directory(tmp_path, uninterrupted):
 
 
 def test_restart_refuses_a_checkpoint_of_other_physics(tmp_path):
-    problem, overrides = CASES["sod1d"]
+    problem, overrides = case_setup("sod1d", "global")
     run(problem, tmp_path, [*overrides, "TimeIntegration:stop_after_steps=5"])
     checkpoint = tmp_path / "checkpoint.hdf5"
     result = run(problem, tmp_path / "b", ["Problem:resolution=210"], restart=checkpoint, expect=2)
@@ -160,9 +169,8 @@ def test_restart_refuses_a_checkpoint_of_other_physics(tmp_path):
     result = subprocess.run([str(ENGINE), "run", str(PROBLEMS / "sod.yaml"), "--restart"],
                             capture_output=True, text=True)
     assert result.returncode == 2 and "--restart: expects a checkpoint file" in result.stderr
-    result = run(problem, tmp_path / "e", [*overrides, "TimeIntegration:time_steps=block"],
-                 restart=checkpoint, expect=2)
-    assert "block is not supported yet" in result.stderr
+    result = run(problem, tmp_path / "e", [*overrides, BLOCK], restart=checkpoint, expect=2)
+    assert "TimeIntegration:time_steps was global, now block" in result.stderr
 
 
 # Long enough (about a second on one core) to be stopped in the step loop.
@@ -185,9 +193,12 @@ def wait_for_steps(directory, steps, process):
     pytest.fail("the run ended or stalled before it could be signalled")
 
 
-@pytest.mark.parametrize("signal_number", [signal.SIGTERM, signal.SIGINT])
-def test_signal_stops_the_run_with_a_checkpoint_and_how_to_continue(signal_number, tmp_path):
-    process = start(tmp_path, LONG_SOD)
+@pytest.mark.parametrize("signal_number, time_steps", [(signal.SIGTERM, "global"),
+                                                       (signal.SIGINT, "global"),
+                                                       (signal.SIGTERM, "block")])
+def test_signal_stops_the_run_with_a_checkpoint_and_how_to_continue(signal_number, time_steps,
+                                                                    tmp_path):
+    process = start(tmp_path, [*LONG_SOD, f"TimeIntegration:time_steps={time_steps}"])
     wait_for_steps(tmp_path, 20, process)
     process.send_signal(signal_number)
     _, stderr = process.communicate(timeout=60)
@@ -214,18 +225,6 @@ def test_signal_stops_the_run_with_a_checkpoint_and_how_to_continue(signal_numbe
         assert f["Header"].attrs["Time"] == 0.2
 
 
-def test_signal_stops_a_block_step_run_without_a_checkpoint(tmp_path):
-    process = start(tmp_path, [*LONG_SOD, "TimeIntegration:time_steps=block"])
-    wait_for_steps(tmp_path, 20, process)
-    process.send_signal(signal.SIGTERM)
-    _, stderr = process.communicate(timeout=60)
-    assert process.returncode == 128 + signal.SIGTERM
-    assert re.fullmatch(r"kilonova: stopped by SIGTERM at t = \S+ \(step \d+\); no checkpoint "
-                        r"written: block time steps cannot be restarted yet\n", stderr), stderr
-    assert not (tmp_path / "checkpoint.hdf5").exists()
-    particle_data(sorted(tmp_path.glob("snapshot_*.hdf5"))[-1])  # the closing snapshot reads
-
-
 SNAPSHOT_DATASETS = {"Coordinates", "Velocities", "Masses", "Density", "InternalEnergy",
                      "Pressure", "SmoothingLength", "SoundSpeed", "ParticleIDs", "Frozen"}
 CHECKPOINT_DATASETS = {"Position", "Velocity", "Acceleration", "Mass", "Density",
@@ -242,14 +241,16 @@ def assert_complete(path, group, names, rows):
             f[group][name][...]  # every byte of it reads
 
 
-def test_run_killed_at_random_moments_leaves_complete_files_and_resumes(tmp_path):
+@pytest.mark.parametrize("time_steps", ["global", "block"])
+def test_run_killed_at_random_moments_leaves_complete_files_and_resumes(time_steps, tmp_path):
     # Many snapshots and a checkpoint every 20 ms, so that kills land in writes too.
-    overrides = [*LONG_SOD, "Output:interval=0.01", "Output:checkpoint_wall_interval=0.02"]
+    overrides = [*LONG_SOD, "Output:interval=0.01", "Output:checkpoint_wall_interval=0.02",
+                 f"TimeIntegration:time_steps={time_steps}"]
     reference = tmp_path / "reference"
     run("sod", reference, overrides)
     rows = particle_data(reference / "snapshot_0000.hdf5")["Masses"][1][0]
-    rng = random.Random(20261213)
-    for trial in range(4):
+    rng = random.Random(f"kill -9 {time_steps}")
+    for trial in range(3):
         directory = tmp_path / f"killed_{trial}"
         process = start(directory, overrides)
         checkpoint = directory / "checkpoint.hdf5"
@@ -270,13 +271,10 @@ def test_run_killed_at_random_moments_leaves_complete_files_and_resumes(tmp_path
         assert_same_runs(reference, directory)
 
 
-@pytest.mark.parametrize("case", [*sorted(CASES), "sod1d_block"])
-def test_particle_data_do_not_depend_on_the_thread_count(case, tmp_path, uninterrupted):
-    if case == "sod1d_block":
-        problem, overrides = "sod", [*CASES["sod1d"][1], "TimeIntegration:time_steps=block"]
-        one_thread = tmp_path / "one"
-        run(problem, one_thread, overrides)
-    else:
-        (problem, overrides), one_thread = CASES[case], uninterrupted(case)
-    run(problem, tmp_path / "two", overrides, threads=2)
-    assert_same_runs(one_thread, tmp_path / "two")
+@pytest.mark.parametrize("time_steps", ["global", "block"])
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_particle_data_do_not_depend_on_the_thread_count(case, time_steps, tmp_path,
+                                                         uninterrupted):
+    problem, overrides = case_setup(case, time_steps)
+    run(problem, tmp_path, overrides, threads=2)
+    assert_same_runs(uninterrupted(case, time_steps), tmp_path)

@@ -65,6 +65,7 @@ Checkpoint sample_checkpoint(const Particles<2>& p) {
   r.particle_updates = 1e9 + 1, r.h_iterations = 12345.5, r.initial_h_iterations = 17;
   r.woken_by_limiter = 99, r.last_force_count = 1000, r.updates_since_sort = 3.5;
   r.eos_clamped_evaluations = 1234567890123, r.conserved_log_bytes = 98765;
+  r.block_interval_start = 0.05000000000000001, r.block_tick = (std::uint64_t{1} << 62) + 3;
   return c;
 }
 
@@ -126,10 +127,21 @@ TEST(Checkpoint, RoundTripKeepsTheRunStateAndHeader) {
   EXPECT_TRUE(same_bits(r.updates_since_sort, w.updates_since_sort));
   EXPECT_EQ(r.eos_clamped_evaluations, w.eos_clamped_evaluations);
   EXPECT_EQ(r.conserved_log_bytes, w.conserved_log_bytes);
+  EXPECT_TRUE(same_bits(r.block_interval_start, w.block_interval_start));
+  EXPECT_EQ(r.block_tick, w.block_tick);
+  EXPECT_TRUE(c.tree_keys.empty());
   const std::map<std::string, std::string> parameters(c.parameters.begin(), c.parameters.end());
   EXPECT_EQ(parameters.size(), 2u);
   EXPECT_EQ(parameters.at("Problem:type"), "sod");
   EXPECT_EQ(parameters.at("Output:times"), "[0.05, 0.1]");
+}
+
+TEST(Checkpoint, TreeKeysComeBackWhenStored) {
+  TempDir dir;
+  Checkpoint written = sample_checkpoint(random_particles(3));  // 2 real particles
+  written.tree_keys = {std::uint64_t{1} << 63, 12345};
+  write_checkpoint(dir.path("c.hdf5"), written);
+  EXPECT_EQ(read_checkpoint(dir.path("c.hdf5")).tree_keys, written.tree_keys);
 }
 
 TEST(Checkpoint, FailedWriteKeepsThePreviousCheckpoint) {
