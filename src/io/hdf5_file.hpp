@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -16,35 +17,25 @@ namespace kilonova::hdf5 {
 void check(herr_t status, const char* what);
 hid_t check_id(hid_t id, const char* what);
 
+// The HDF5 memory type of T.
 template <class T>
-hid_t native_type();
-template <>
-inline hid_t native_type<double>() {
-  return H5T_NATIVE_DOUBLE;
-}
-template <>
-inline hid_t native_type<float>() {
-  return H5T_NATIVE_FLOAT;
-}
-template <>
-inline hid_t native_type<int>() {
-  return H5T_NATIVE_INT;
-}
-template <>
-inline hid_t native_type<unsigned>() {
-  return H5T_NATIVE_UINT;
-}
-template <>
-inline hid_t native_type<long>() {
-  return H5T_NATIVE_LONG;
-}
-template <>
-inline hid_t native_type<std::uint64_t>() {
-  return H5T_NATIVE_UINT64;
-}
-template <>
-inline hid_t native_type<std::uint8_t>() {
-  return H5T_NATIVE_UINT8;
+hid_t native_type() {
+  if constexpr (std::is_same_v<T, double>)
+    return H5T_NATIVE_DOUBLE;
+  else if constexpr (std::is_same_v<T, float>)
+    return H5T_NATIVE_FLOAT;
+  else if constexpr (std::is_same_v<T, int>)
+    return H5T_NATIVE_INT;
+  else if constexpr (std::is_same_v<T, unsigned>)
+    return H5T_NATIVE_UINT;
+  else if constexpr (std::is_same_v<T, long>)
+    return H5T_NATIVE_LONG;
+  else if constexpr (std::is_same_v<T, std::uint64_t>)
+    return H5T_NATIVE_UINT64;
+  else if constexpr (std::is_same_v<T, std::uint8_t>)
+    return H5T_NATIVE_UINT8;
+  else
+    static_assert(sizeof(T) == 0, "no HDF5 type for T");
 }
 
 hid_t create_group(hid_t parent, const char* name);
