@@ -83,13 +83,24 @@ CommandLine parse_command_line(int argc, char** argv) {
   return cl;
 }
 
+// `word` as a shell reads it back: in single quotes unless it is plain.
+std::string shell_quoted(const std::string& word) {
+  const bool plain = !word.empty() && word.find_first_not_of(
+                                          "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                          "0123456789_./:=,+-@%") == std::string::npos;
+  if (plain) return word;
+  std::string quoted = "'";
+  for (char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
 // The command that continues a stopped run: the same file and overrides.
 std::string how_to_continue(const CommandLine& cl, const kilonova::StoppedBySignal& stop) {
-  std::string command = "kilonova run " + cl.file;
-  for (const std::string& item : cl.overrides) command += " -P " + item;
+  std::string command = "kilonova run " + shell_quoted(cl.file);
+  for (const std::string& item : cl.overrides) command += " -P " + shell_quoted(item);
   if (cl.quiet) command += " --quiet";
   return fmt::format("checkpoint written to {}; continue with: {} --restart {}", stop.checkpoint,
-                     command, stop.checkpoint);
+                     command, shell_quoted(stop.checkpoint));
 }
 
 int run(int argc, char** argv) {

@@ -198,7 +198,9 @@ def wait_for_steps(directory, steps, process):
                                                        (signal.SIGTERM, "block")])
 def test_signal_stops_the_run_with_a_checkpoint_and_how_to_continue(signal_number, time_steps,
                                                                     tmp_path):
-    process = start(tmp_path, [*LONG_SOD, f"TimeIntegration:time_steps={time_steps}"])
+    # An override with a space: the printed command quotes it for the shell.
+    process = start(tmp_path, [*LONG_SOD, f"TimeIntegration:time_steps={time_steps}",
+                               "Output:times=[0.1, 0.15]"])
     wait_for_steps(tmp_path, 20, process)
     process.send_signal(signal_number)
     _, stderr = process.communicate(timeout=60)
