@@ -218,13 +218,13 @@ class Simulation {
     tree_.build(p_.x, keys_, box_);
   }
 
-  // Everything restore_state needs, between two steps.
   // Block steps: between two ticks of an interval (start time and tick).
   struct BlockPosition {
     double interval_start = 0.0;
     Tick now = 0;
   };
 
+  // Everything restore_state needs, between two steps.
   Checkpoint save_state(std::size_t next_output, BlockPosition at = {}) const {
     Checkpoint c;
     c.code_version = version_string, c.code_commit = git_commit;
@@ -429,7 +429,8 @@ class Simulation {
     const double interval_start = resume ? resume->interval_start : t_;
     const double tick = (target - interval_start) / static_cast<double>(ticks_per_interval);
     Tick now = resume ? resume->now : 0;
-    // Every particle is synchronised here, and the last force evaluation was of all.
+    // At an interval's start every particle is synchronised, and the last
+    // force evaluation was of all.
     std::vector<std::uint32_t> active = evolved_particles(p_);
     if (!resume && last_force_count_ != active.size())
       throw std::logic_error("block steps: an interval must start with every particle's forces");
