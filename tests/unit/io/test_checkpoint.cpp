@@ -15,6 +15,7 @@
 #include "app/configuration.hpp"
 #include "core/error.hpp"
 #include "core/params.hpp"
+#include "io/hdf5_file.hpp"
 
 #include "../temp_dir.hpp"
 #include "../test_helpers.hpp"
@@ -151,7 +152,10 @@ TEST(Checkpoint, FailedWriteKeepsThePreviousCheckpoint) {
   // A dataset name clash makes the second write fail half-way.
   Checkpoint bad = sample_checkpoint(random_particles(9));
   bad.parameters.push_back(bad.parameters.front());
-  EXPECT_THROW(write_checkpoint(path, bad), std::runtime_error);
+  {
+    const hdf5::QuietErrors quiet;  // HDF5 would print its error stack
+    EXPECT_THROW(write_checkpoint(path, bad), std::runtime_error);
+  }
   EXPECT_FALSE(fs::exists(path + ".tmp"));
   EXPECT_EQ(read_checkpoint(path).particles.size(), 4u);
 }
