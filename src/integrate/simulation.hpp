@@ -10,9 +10,11 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "boundary/boundary.hpp"
@@ -26,7 +28,10 @@
 #include "hydro/sph_config.hpp"
 #include "integrate/block_steps.hpp"
 #include "integrate/run_config.hpp"
+#include "integrate/stop_request.hpp"
+#include "io/checkpoint.hpp"
 #include "io/snapshot.hpp"
+#include "kilonova/version.hpp"
 #include "problems/problem.hpp"
 #include "tree/octree.hpp"
 
@@ -34,6 +39,7 @@ namespace kilonova {
 
 struct RunOptions {
   bool quiet = false;
+  std::string restart_checkpoint;  // --restart PATH; empty: start from the initial conditions
 };
 
 struct ConservedQuantities {
@@ -103,18 +109,27 @@ class Simulation {
     namespace fs = std::filesystem;
     fs::create_directories(output_.directory);
     write_text_file_atomically(output_.directory + "/used_parameters.yaml", params_.to_yaml());
-    log_.open(output_.directory + "/conserved.csv", std::ios::trunc);
-    log_ << "step,time,dt,mass,momentum_x,momentum_y,momentum_z,kinetic_energy,internal_energy,"
-            "total_energy\n";
-    log_conserved(0.0);
-    if (output_.write_initial) write_snapshot();
+    if (restart_.checkpoint.empty()) {
+      log_.open(conserved_log_path(), std::ios::trunc);
+      log_ << "step,time,dt,mass,momentum_x,momentum_y,momentum_z,kinetic_energy,internal_energy,"
+              "total_energy\n";
+      log_conserved(0.0);
+      if (output_.write_initial) write_snapshot();
+    } else {
+      // The log up to the checkpoint's step, the rows after it dropped.
+      prepare_conserved_log_for_restart(conserved_log_path(), restart_.checkpoint, restart_.run);
+      log_.open(conserved_log_path(), std::ios::app);
+    }
 
     const auto wall_start = std::chrono::steady_clock::now();
+    last_checkpoint_ = wall_start;
     startup_seconds_ = seconds_since(constructed_);
     const StepTimers timers_before_loop = timers_;
-    std::size_t next_output = 0;
+    std::size_t next_output = static_cast<std::size_t>(restart_.run.next_output);
     while (next_output < output_.times.size()) {
-      if (time_.stop_after_steps > 0 && step_ >= time_.stop_after_steps) {
+      checkpoint_if_requested(next_output);
+      // (Block steps stop inside the interval, after the checkpoint of its first tick.)
+      if (!time_.block_steps && time_.stop_after_steps > 0 && step_ >= time_.stop_after_steps) {
         write_snapshot();  // a run always ends with a snapshot
         break;
       }
@@ -123,7 +138,7 @@ class Simulation {
             fmt::format("reached TimeIntegration:max_steps = {} at t = {}", time_.max_steps, t_));
       const double target = output_.times[next_output];
       if (time_.block_steps) {
-        if (!advance_block_steps(target, wall_start)) {
+        if (!advance_block_steps(target, wall_start, std::exchange(block_resume_, {}))) {
           write_snapshot();  // stopped by stop_after_steps
           break;
         }
@@ -164,9 +179,73 @@ class Simulation {
     loop_timers_ = difference(timers_, timers_before_loop);
     write_text_file_atomically(output_.directory + "/timings.json", timings_json());
     if (!options_.quiet) print_summary();
-    if (!options_.quiet || eos_->clamped_evaluations() > 0)
+    if (!options_.quiet || clamped_evaluations() > 0)
       fmt::print("EOS {}: {} evaluations clamped to its valid domain\n", eos_->name(),
-                 eos_->clamped_evaluations());
+                 clamped_evaluations());
+  }
+
+  // Replaces the state set up by the constructor with the checkpoint's (which
+  // check_checkpoint_matches has found to be of this run): run() then
+  // continues where the checkpointed run stood.
+  void restore_state(const Checkpoint& c, const std::string& path) {
+    Particles<D> restored = restored_particles<D>(c.particles);
+    if (restored.size() != real_count() || restored.count_active() != evolved_count_ ||
+        c.run.next_output < 0 || static_cast<std::size_t>(c.run.next_output) > output_.times.size())
+      throw InputError(fmt::format(
+          "{}: checkpoint {} holds {} particles ({} evolved) and output {}, the initial conditions "
+          "have {} ({} evolved) and {} outputs",
+          params_.file(), path, restored.size(), restored.count_active(), c.run.next_output,
+          real_count(), evolved_count_, output_.times.size()));
+    p_ = std::move(restored);
+    const RunState& r = c.run;
+    t_ = r.time, step_ = r.step, snapshot_count_ = static_cast<int>(r.snapshot_count);
+    const auto& q = r.initial_conserved;
+    initial_ = ConservedQuantities{q[0], {q[1], q[2], q[3]}, q[4], q[5], q[6]};
+    updates_ = r.particle_updates, woken_ = r.woken_by_limiter;
+    h_iterations_ = r.h_iterations, initial_h_iterations_ = r.initial_h_iterations;
+    last_force_count_ = r.last_force_count, updates_since_sort_ = r.updates_since_sort;
+    // The constructor's force evaluation counted clamps of its own.
+    clamps_before_restart_ = r.eos_clamped_evaluations - eos_->clamped_evaluations();
+    restart_ = {path, r};
+    if (!time_.block_steps) return;
+    block_resume_ = BlockPosition{r.block_interval_start, r.block_tick};
+    if (has_mirror_walls()) return;  // the tree is rebuilt at every tick
+    // The first tick refits the tree of the last sort: rebuild it from that sort's keys.
+    if (c.tree_keys.size() != p_.size())
+      throw InputError(fmt::format("{}: checkpoint {} lacks the tree keys of its particles",
+                                   params_.file(), path));
+    keys_ = c.tree_keys;
+    tree_.build(p_.x, keys_, box_);
+  }
+
+  // Block steps: between two ticks of an interval (start time and tick).
+  struct BlockPosition {
+    double interval_start = 0.0;
+    Tick now = 0;
+  };
+
+  // Everything restore_state needs, between two steps.
+  Checkpoint save_state(std::size_t next_output, BlockPosition at = {}) const {
+    Checkpoint c;
+    c.code_version = version_string, c.code_commit = git_commit;
+    c.dimension = D, c.kernel_name = std::string(Kernel::name);
+    c.time_steps = time_.block_steps ? "block" : "global";
+    c.parameters = params_.flattened();
+    c.particles = checkpoint_particles(p_);
+    RunState& r = c.run;
+    r.time = t_, r.step = step_, r.snapshot_count = snapshot_count_;
+    r.next_output = static_cast<long>(next_output);
+    r.initial_conserved = {initial_.mass,        initial_.momentum[0],    initial_.momentum[1],
+                           initial_.momentum[2], initial_.momentum_scale, initial_.kinetic,
+                           initial_.internal};
+    r.particle_updates = updates_, r.woken_by_limiter = woken_;
+    r.h_iterations = h_iterations_, r.initial_h_iterations = initial_h_iterations_;
+    r.last_force_count = last_force_count_, r.updates_since_sort = updates_since_sort_;
+    r.eos_clamped_evaluations = clamped_evaluations();
+    r.conserved_log_bytes = std::filesystem::file_size(conserved_log_path());
+    r.block_interval_start = at.interval_start, r.block_tick = at.now;
+    if (time_.block_steps && !has_mirror_walls()) c.tree_keys = keys_;
+    return c;
   }
 
   const Particles<D>& particles() const { return p_; }
@@ -180,6 +259,45 @@ class Simulation {
  private:
   static double seconds_since(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+
+  std::string conserved_log_path() const { return output_.directory + "/conserved.csv"; }
+
+  std::size_t output_index(double output_time) const {
+    return static_cast<std::size_t>(
+        std::find(output_.times.begin(), output_.times.end(), output_time) - output_.times.begin());
+  }
+
+  std::int64_t clamped_evaluations() const {
+    return clamps_before_restart_ + eos_->clamped_evaluations();
+  }
+
+  // Called between steps: a checkpoint when the wall-clock interval has
+  // passed or stop_after_steps ends the run, and on SIGTERM or SIGINT a
+  // checkpoint and the end of the run. Block steps checkpoint only between
+  // two ticks of an interval (`at`): at its start the opening kicks need the
+  // force partners of the last evaluation, which checkpoints do not hold.
+  void checkpoint_if_requested(std::size_t next_output, std::optional<BlockPosition> at = {}) {
+    if (time_.block_steps && !at) return;
+    const int signal = stop_signal_received();
+    const bool due = output_.checkpoint_wall_interval > 0.0 &&
+                     seconds_since(last_checkpoint_) >= output_.checkpoint_wall_interval;
+    const bool stopping = time_.stop_after_steps > 0 && step_ >= time_.stop_after_steps;
+    if (!signal && !due && !stopping) return;
+    const std::string path = write_checkpoint(next_output, at.value_or(BlockPosition{}));
+    if (signal)
+      throw StoppedBySignal(
+          signal, t_, step_, path,
+          fmt::format("stopped by {} at t = {} (step {})", signal_name(signal), t_, step_));
+  }
+
+  std::string write_checkpoint(std::size_t next_output, BlockPosition at) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::string path = output_.checkpoint_path();
+    kilonova::write_checkpoint(path, save_state(next_output, at));
+    last_checkpoint_ = std::chrono::steady_clock::now();
+    timers_.io += seconds_since(start);
+    return path;
   }
 
   // Replaces the mirror ghosts, keeps particles in Morton order (memory
@@ -312,16 +430,20 @@ class Simulation {
   // their neighbours, the closing half kick, a new bin (time-step criterion,
   // alignment, limiter) and the opening half kick; their inactive neighbours
   // whose steps are too long are woken. False if stop_after_steps ended it.
-  bool advance_block_steps(double target, std::chrono::steady_clock::time_point wall_start) {
-    const double interval_start = t_;
+  // With `resume` (a restart), the interval is taken up between two ticks.
+  bool advance_block_steps(double target, std::chrono::steady_clock::time_point wall_start,
+                           std::optional<BlockPosition> resume = {}) {
+    const double interval_start = resume ? resume->interval_start : t_;
     const double tick = (target - interval_start) / static_cast<double>(ticks_per_interval);
-    Tick now = 0;
-    // Every particle is synchronised here, and the last force evaluation was of all.
+    Tick now = resume ? resume->now : 0;
+    // At an interval's start every particle is synchronised, and the last
+    // force evaluation was of all.
     std::vector<std::uint32_t> active = evolved_particles(p_);
-    if (last_force_count_ != active.size())
+    if (!resume && last_force_count_ != active.size())
       throw std::logic_error("block steps: an interval must start with every particle's forces");
-    start_block_steps(active, now, target - interval_start, tick);
+    if (!resume) start_block_steps(active, now, target - interval_start, tick);
     while (now < ticks_per_interval) {
+      checkpoint_if_requested(output_index(target), BlockPosition{interval_start, now});
       if (time_.stop_after_steps > 0 && step_ >= time_.stop_after_steps) return false;
       if (step_ >= time_.max_steps)
         throw std::runtime_error(
@@ -691,6 +813,15 @@ class Simulation {
   StepTimers loop_timers_;
   std::chrono::steady_clock::time_point constructed_ = std::chrono::steady_clock::now();
   std::ofstream log_;
+  // Checkpoints: the last one's wall time; after restore_state, where the run
+  // was restored from (empty for a fresh run) and its state.
+  std::chrono::steady_clock::time_point last_checkpoint_ = constructed_;
+  struct {
+    std::string checkpoint;
+    RunState run;
+  } restart_;
+  std::int64_t clamps_before_restart_ = 0;
+  std::optional<BlockPosition> block_resume_;  // block steps: the tick a restart resumes at
 };
 
 }  // namespace kilonova
