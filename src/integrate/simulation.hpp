@@ -202,6 +202,7 @@ class Simulation {
     const auto& q = r.initial_conserved;
     initial_ = ConservedQuantities{q[0], {q[1], q[2], q[3]}, q[4], q[5], q[6]};
     updates_ = r.particle_updates, woken_ = r.woken_by_limiter;
+    outgrown_ = r.outgrown_neighbour_lists;
     h_iterations_ = r.h_iterations, initial_h_iterations_ = r.initial_h_iterations;
     last_force_count_ = r.last_force_count, updates_since_sort_ = r.updates_since_sort;
     // The constructor's force evaluation counted clamps of its own.
@@ -239,6 +240,7 @@ class Simulation {
                            initial_.momentum[2], initial_.momentum_scale, initial_.kinetic,
                            initial_.internal};
     r.particle_updates = updates_, r.woken_by_limiter = woken_;
+    r.outgrown_neighbour_lists = outgrown_;
     r.h_iterations = h_iterations_, r.initial_h_iterations = initial_h_iterations_;
     r.last_force_count = last_force_count_, r.updates_since_sort = updates_since_sort_;
     r.eos_clamped_evaluations = clamped_evaluations();

@@ -41,6 +41,7 @@ void write_run_state(hid_t file, const RunState& r) {
   write_attribute(group, "HIterations", r.h_iterations);
   write_attribute(group, "InitialHIterations", r.initial_h_iterations);
   write_attribute(group, "WokenByLimiter", r.woken_by_limiter);
+  write_attribute(group, "OutgrownNeighbourLists", r.outgrown_neighbour_lists);
   write_attribute(group, "LastForceCount", r.last_force_count);
   write_attribute(group, "UpdatesSinceSort", r.updates_since_sort);
   write_attribute(group, "EosClampedEvaluations", static_cast<long>(r.eos_clamped_evaluations));
@@ -65,6 +66,7 @@ RunState read_run_state(hid_t file) {
     r.h_iterations = read_attribute<double>(group, "HIterations");
     r.initial_h_iterations = read_attribute<double>(group, "InitialHIterations");
     r.woken_by_limiter = read_attribute<long>(group, "WokenByLimiter");
+    r.outgrown_neighbour_lists = read_attribute<double>(group, "OutgrownNeighbourLists");
     r.last_force_count = read_attribute<std::uint64_t>(group, "LastForceCount");
     r.updates_since_sort = read_attribute<double>(group, "UpdatesSinceSort");
     r.eos_clamped_evaluations = read_attribute<long>(group, "EosClampedEvaluations");

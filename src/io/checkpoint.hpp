@@ -41,6 +41,7 @@ struct RunState {
   double h_iterations = 0.0;
   double initial_h_iterations = 0.0;
   long woken_by_limiter = 0;
+  double outgrown_neighbour_lists = 0.0;
   std::uint64_t last_force_count = 0;
   double updates_since_sort = 0.0;
   std::int64_t eos_clamped_evaluations = 0;

@@ -65,6 +65,7 @@ Checkpoint sample_checkpoint(const Particles<2>& p) {
   r.initial_conserved = {1.0, -1e-17, 2e-300, 0.0, 5.5, 1.0 / 3.0, 2.0 / 7.0};
   r.particle_updates = 1e9 + 1, r.h_iterations = 12345.5, r.initial_h_iterations = 17;
   r.woken_by_limiter = 99, r.last_force_count = 1000, r.updates_since_sort = 3.5;
+  r.outgrown_neighbour_lists = 7.0;
   r.eos_clamped_evaluations = 1234567890123, r.conserved_log_bytes = 98765;
   r.block_interval_start = 0.05000000000000001, r.block_tick = (std::uint64_t{1} << 62) + 3;
   return c;
@@ -124,6 +125,7 @@ TEST(Checkpoint, RoundTripKeepsTheRunStateAndHeader) {
   EXPECT_TRUE(same_bits(r.h_iterations, w.h_iterations));
   EXPECT_TRUE(same_bits(r.initial_h_iterations, w.initial_h_iterations));
   EXPECT_EQ(r.woken_by_limiter, w.woken_by_limiter);
+  EXPECT_EQ(r.outgrown_neighbour_lists, w.outgrown_neighbour_lists);
   EXPECT_EQ(r.last_force_count, w.last_force_count);
   EXPECT_TRUE(same_bits(r.updates_since_sort, w.updates_since_sort));
   EXPECT_EQ(r.eos_clamped_evaluations, w.eos_clamped_evaluations);
