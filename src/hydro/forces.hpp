@@ -3,6 +3,7 @@
 // viscosity (seed eqs. 7-9), pair kernel gradients at h_ab = (h_a + h_b)/2;
 // optionally with the grad-h correction terms.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -37,38 +38,106 @@ inline double conductivity_factor(double m_b, double alpha_u, double u_a, double
   return m_b * alpha_u * std::sqrt(std::abs(P_a - P_b) / rho_bar) * (u_a - u_b) / rho_bar;
 }
 
-// The pair's pressure and viscosity terms (seed eqs. 7-8), in the form that
-// also holds the grad-h correction (Price 2012, JCP 231, 759, eqs. 84-85):
-//   dv_a/dt -= m_b [P_a/(Omega_a rho_a^2) g_a + P_b/(Omega_b rho_b^2) g_b + Pi g],
-//   du_a/dt += m_b [P_a/(Omega_a rho_a^2) v_ab.g_a + Pi/2 v_ab.g],
-// with g_x = grad W(r_ab, h_x) and g = grad W(r_ab, (h_a + h_b)/2). Without
-// grad-h, Omega = 1 and g_a = g_b = g: exactly the seed's equations.
-template <int D>
-struct PairForce {
-  Vec<D> acceleration;
-  double energy_rate;
-};
-
-template <int D>
-inline PairForce<D> pair_force(double m_b, double pressure_term_a, double pressure_term_b,
-                               double viscosity, const Vec<D>& v_ab, const Vec<D>& grad_a,
-                               const Vec<D>& grad_b, const Vec<D>& grad_bar) {
-  return {-m_b * (grad_a * pressure_term_a + grad_b * pressure_term_b + grad_bar * viscosity),
-          m_b * (pressure_term_a * dot(v_ab, grad_a) + 0.5 * viscosity * dot(v_ab, grad_bar))};
-}
-
 struct ForceStats {
   long interactions = 0;
   int max_neighbours = 0;
   int min_neighbours = 0;
 };
 
+// The fields of one particle's partners, gathered into contiguous arrays so
+// that the pair loop runs as one vectorised pass.
+template <int D>
+struct PartnerBuffers {
+  std::array<std::vector<double>, D> separation, velocity;
+  std::vector<double> r2, m, h, rho, cs, u, P, pressure_term;
+  std::vector<std::uint32_t> index;
+  std::size_t count = 0;
+
+  void clear() { count = 0; }
+  // Room for n more candidates.
+  void reserve_more(std::size_t n) {
+    const std::size_t need = count + n;
+    if (index.size() >= need) return;
+    const std::size_t size = std::max(need, 2 * index.size());
+    for (int i = 0; i < D; ++i) separation[i].resize(size), velocity[i].resize(size);
+    for (auto* f : {&r2, &m, &h, &rho, &cs, &u, &P, &pressure_term}) f->resize(size);
+    index.resize(size);
+  }
+};
+
+// What one particle receives from its partners.
+template <int D>
+struct ParticleForce {
+  Vec<D> acceleration;
+  double energy_rate = 0.0;
+  double divv_sum = 0.0;  // sum_b m_b v_ab . grad W_a (div v = -sum / rho_a)
+  double vsig = 0.0;
+};
+
+// The properties of the particle the partners act on.
+struct ActiveParticle {
+  double h, rho, cs, u, P, pressure_term;
+};
+
+// The pair's pressure and viscosity terms (seed eqs. 7-8), in the form that
+// also holds the grad-h correction (Price 2012, JCP 231, 759, eqs. 84-85):
+//   dv_a/dt -= m_b [P_a/(Omega_a rho_a^2) g_a + P_b/(Omega_b rho_b^2) g_b + Pi g],
+//   du_a/dt += m_b [P_a/(Omega_a rho_a^2) v_ab.g_a + Pi/2 v_ab.g],
+// with g_x = grad W(r_ab, h_x) and g = grad W(r_ab, (h_a + h_b)/2). Without
+// grad-h, Omega = 1 and g_a = g_b = g: exactly the seed's equations.
+// The pair terms of particle a with every buffered partner (these, the
+// conductivity and the signal speed) are summed in one pass with no branches
+// the compiler cannot turn into masks.
+template <class Kernel, int D>
+ParticleForce<D> sum_pair_forces(const ActiveParticle& a, const Vec<D>& v_a,
+                                 const PartnerBuffers<D>& b, const SphConfig& config) {
+  double acc_x = 0.0, acc_y = 0.0, acc_z = 0.0;  // scalars: array reductions vectorise narrowly
+  double du = 0.0, divv_sum = 0.0, vsig = a.cs;
+  const bool grad_h = config.grad_h;
+  const double alpha_u = config.conductivity;
+  const std::size_t n = b.count;
+#pragma omp simd reduction(+ : acc_x, acc_y, acc_z, du, divv_sum) reduction(max : vsig)
+  for (std::size_t j = 0; j < n; ++j) {
+    const double r2 = b.r2[j];
+    const double r = std::sqrt(r2);
+    const double inv_r = 1.0 / r;
+    const double h_bar = 0.5 * (a.h + b.h[j]);
+    const double dw_bar = kernel_dr<Kernel, D>(r, h_bar);
+    const double dw_a = grad_h ? kernel_dr<Kernel, D>(r, a.h) : dw_bar;
+    const double dw_b = grad_h ? kernel_dr<Kernel, D>(r, b.h[j]) : dw_bar;
+    double vr = 0.0;
+    for (int i = 0; i < D; ++i) vr += (v_a[i] - b.velocity[i][j]) * b.separation[i][j];
+    const double rho_bar = 0.5 * (a.rho + b.rho[j]);
+    const double viscosity = monaghan_viscosity(vr, r2, h_bar, 0.5 * (a.cs + b.cs[j]), rho_bar,
+                                                config.alpha, config.beta, config.epsilon);
+    // Gradients along r_hat: grad_x = r_hat dw_x, and v_ab . r_hat = vr / r.
+    const double radial =
+        -b.m[j] * (a.pressure_term * dw_a + b.pressure_term[j] * dw_b + viscosity * dw_bar) * inv_r;
+    acc_x += radial * b.separation[0][j];
+    if constexpr (D > 1) acc_y += radial * b.separation[1][j];
+    if constexpr (D > 2) acc_z += radial * b.separation[2][j];
+    const double vr_hat = vr * inv_r;
+    du += b.m[j] * (a.pressure_term * vr_hat * dw_a + 0.5 * viscosity * vr_hat * dw_bar);
+    divv_sum += b.m[j] * vr_hat * dw_a;
+    du += alpha_u > 0.0
+              ? conductivity_factor(b.m[j], alpha_u, a.u, b.u[j], a.P, b.P[j], rho_bar) * dw_bar
+              : 0.0;
+    vsig = std::max(vsig, signal_velocity(a.cs, b.cs[j], vr_hat));
+  }
+  ParticleForce<D> out;
+  const double acc[3] = {acc_x, acc_y, acc_z};
+  for (int i = 0; i < D; ++i) out.acceleration[i] = acc[i];
+  out.energy_rate = du, out.divv_sum = divv_sum, out.vsig = vsig;
+  return out;
+}
+
 // Accelerations, du/dt and signal velocities of the particles listed in
 // `active`, from positions, densities, pressures and sound speeds, and the
 // given velocities and energies (the predicted ones in the leapfrog).
 // With `neighbours`, entry k receives the slots paired with active[k]. With
 // `lists` (recorded by the density walk of the same active list), partners
-// are taken from them instead of a tree walk where they are complete.
+// are taken from them instead of a tree walk where they are complete; both
+// give the same partners in the same order.
 template <class Kernel, int D>
 ForceStats compute_forces(Particles<D>& p, const std::vector<Vec<D>>& velocity,
                           const std::vector<double>& u, const Octree<D>& tree,
@@ -79,66 +148,61 @@ ForceStats compute_forces(Particles<D>& p, const std::vector<Vec<D>>& velocity,
   if (neighbours && neighbours->size() < n) neighbours->resize(n);
   long interactions = 0;
   int max_neighbours = 0, min_neighbours = 1 << 30;
-#pragma omp parallel for schedule(dynamic, 64) reduction(+ : interactions) \
-    reduction(max : max_neighbours) reduction(min : min_neighbours)
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint32_t a = active[k];
-    const double h_a = p.h[a], rho_a = p.rho[a], c_a = p.cs[a];
-    const double omega_a = config.grad_h ? p.omega[a] : 1.0;
-    const double pressure_term_a = p.P[a] / (omega_a * rho_a * rho_a);
-    const Vec<D> v_a = velocity[a];
-    const double support2 = Kernel::support * Kernel::support;
-    Vec<D> acc{};
-    double du = 0.0, vsig = c_a, divv_sum = 0.0;
-    int neighbour_count = 0;
-    std::vector<std::uint32_t>* list = neighbours ? &(*neighbours)[k] : nullptr;
-    if (list) list->clear();
-    const auto pair = [&](std::uint32_t b, const Vec<D>& r_ab, double r2) {
-      if (b == a) return;
-      const double h_b = p.h[b], h_bar = 0.5 * (h_a + h_b);
-      const double reach = config.grad_h ? std::max(h_a, h_b) : h_bar;
-      if (r2 >= support2 * reach * reach) return;
-      const double r = std::sqrt(r2);
-      const Vec<D> r_hat = r_ab * (1.0 / r);
-      const Vec<D> grad_bar = r_hat * kernel_dr<Kernel, D>(r, h_bar);
-      const Vec<D> grad_a = config.grad_h ? r_hat * kernel_dr<Kernel, D>(r, h_a) : grad_bar;
-      const Vec<D> grad_b = config.grad_h ? r_hat * kernel_dr<Kernel, D>(r, h_b) : grad_bar;
-      const Vec<D> v_ab = v_a - velocity[b];
-      const double vr = dot(v_ab, r_ab);
-      const double rho_b = p.rho[b];
-      const double rho_bar = 0.5 * (rho_a + rho_b);
-      const double viscosity = monaghan_viscosity(vr, r2, h_bar, 0.5 * (c_a + p.cs[b]), rho_bar,
-                                                  config.alpha, config.beta, config.epsilon);
-      const PairForce<D> f = pair_force<D>(
-          p.m[b], pressure_term_a, p.P[b] / ((config.grad_h ? p.omega[b] : 1.0) * rho_b * rho_b),
-          viscosity, v_ab, grad_a, grad_b, grad_bar);
-      acc += f.acceleration;
-      du += f.energy_rate;
-      divv_sum += p.m[b] * dot(v_ab, grad_a);
-      if (config.conductivity > 0.0)
-        du +=
-            conductivity_factor(p.m[b], config.conductivity, u[a], u[b], p.P[a], p.P[b], rho_bar) *
-            dot(r_hat, grad_bar);
-      vsig = std::max(vsig, signal_velocity(c_a, p.cs[b], vr / r));
-      ++neighbour_count;
-      if (list) list->push_back(b);
-    };
-    if (lists && lists->complete(k)) {
-      // The list is in the tree walk's order: the sums are the same.
-      for (const std::uint32_t b : lists->of(k)) {
-        const Vec<D> r_ab = tree.box().separation(p.x[a], p.x[b]);
-        pair(b, r_ab, norm2(r_ab));
+  const double support2 = Kernel::support * Kernel::support;
+#pragma omp parallel reduction(+ : interactions) reduction(max : max_neighbours) \
+    reduction(min : min_neighbours)
+  {
+    PartnerBuffers<D> buffer;
+#pragma omp for schedule(dynamic, 64)
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint32_t a = active[k];
+      const double h_a = p.h[a];
+      const double omega_a = config.grad_h ? p.omega[a] : 1.0;
+      const ActiveParticle self{h_a,  p.rho[a], p.cs[a],
+                                u[a], p.P[a],   p.P[a] / (omega_a * p.rho[a] * p.rho[a])};
+      buffer.clear();
+      // Partners within the larger of the two kernels (grad-h) or of the mean h.
+      const auto consider = [&](std::uint32_t b, const Vec<D>& r_ab, double r2) {
+        if (b == a) return;
+        const double h_b = p.h[b];
+        const double reach = config.grad_h ? std::max(h_a, h_b) : 0.5 * (h_a + h_b);
+        if (r2 >= support2 * reach * reach) return;
+        const std::size_t j = buffer.count++;
+        for (int i = 0; i < D; ++i)
+          buffer.separation[i][j] = r_ab[i], buffer.velocity[i][j] = velocity[b][i];
+        buffer.r2[j] = r2, buffer.m[j] = p.m[b], buffer.h[j] = h_b, buffer.rho[j] = p.rho[b];
+        buffer.cs[j] = p.cs[b], buffer.u[j] = u[b], buffer.P[j] = p.P[b];
+        buffer.pressure_term[j] =
+            p.P[b] / ((config.grad_h ? p.omega[b] : 1.0) * p.rho[b] * p.rho[b]);
+        buffer.index[j] = b;
+      };
+      if (lists && lists->complete(k)) {
+        const auto list = lists->of(k);
+        buffer.reserve_more(list.size());
+        for (const std::uint32_t b : list) {
+          const Vec<D> r_ab = tree.box().separation(p.x[a], p.x[b]);
+          consider(b, r_ab, norm2(r_ab));
+        }
+      } else {
+        tree.for_each_neighbour(p.x, p.x[a], Kernel::support * h_a, true, Kernel::support,
+                                [&](std::uint32_t b, const Vec<D>& r_ab, double r2) {
+                                  buffer.reserve_more(1);
+                                  consider(b, r_ab, r2);
+                                });
       }
-    } else {
-      tree.for_each_neighbour(p.x, p.x[a], Kernel::support * h_a, true, Kernel::support, pair);
+      const ParticleForce<D> f = sum_pair_forces<Kernel, D>(self, velocity[a], buffer, config);
+      p.a[a] = f.acceleration;
+      p.du[a] = f.energy_rate;
+      p.vsig[a] = f.vsig;
+      p.divv[a] = -f.divv_sum / p.rho[a];
+      if (neighbours)
+        (*neighbours)[k].assign(buffer.index.begin(),
+                                buffer.index.begin() + static_cast<long>(buffer.count));
+      const int count = static_cast<int>(buffer.count);
+      interactions += count;
+      max_neighbours = std::max(max_neighbours, count);
+      min_neighbours = std::min(min_neighbours, count);
     }
-    p.a[a] = acc;
-    p.du[a] = du;
-    p.vsig[a] = vsig;
-    p.divv[a] = -divv_sum / rho_a;
-    interactions += neighbour_count;
-    max_neighbours = std::max(max_neighbours, neighbour_count);
-    min_neighbours = std::min(min_neighbours, neighbour_count);
   }
   return {interactions, max_neighbours, min_neighbours == (1 << 30) ? 0 : min_neighbours};
 }

@@ -517,7 +517,10 @@ class Simulation {
       if (!(r > 0.0)) return 0;
       const double w = dot(v_predicted_[a] - v_predicted_[b], r_ab) / r;
       const double vsig = signal_velocity(p_.cs[a], p_.cs[b], w);
-      return bin_for_time_step(time_.cfl * p_.h[s] / vsig, interval);
+      const double dt = time_.cfl * p_.h[s] / vsig;
+      // Most pairs allow s its own step: then its bin will do (no log2).
+      if (std::ldexp(interval, -int{p_.bin[s]}) <= dt) return int{p_.bin[s]};
+      return bin_for_time_step(dt, interval);
     };
     const std::vector<WakeUp> wake = limit_time_bins(p_, box_, active, paired_, bins, pair_bin);
     for (std::uint32_t a : active) {
