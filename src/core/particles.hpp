@@ -34,6 +34,17 @@ struct Particles {
   // current step on the integer timeline, [step_begin, step_begin + step_length).
   std::vector<std::uint8_t> bin;
   std::vector<std::uint64_t> step_begin, step_length;
+  // Special-relativistic scheme only (empty in Newtonian runs, so they pay
+  // nothing): computing-frame baryon density N (m is then the baryon number
+  // nu and rho the rest-frame density n), canonical momentum S and energy
+  // epsilon per baryon, dS/dt, the dissipative part of d(epsilon)/dt, the
+  // pressure term P/(Omega N^2) of the last force evaluation, the rate of
+  // epsilon beyond v.dS/dt of the last kick, the Lorentz factor and the
+  // enthalpy per baryon w = 1 + u + P/n.
+  bool relativistic = false;
+  std::vector<double> N;
+  std::vector<Vec<D>> S, dS;
+  std::vector<double> epsilon, depsilon, pressure_term, thermal_rate, lorentz, enthalpy;
 
   std::size_t size() const { return x.size(); }
 
@@ -82,6 +93,9 @@ struct Particles {
   void for_each_field(F&& f) {
     f(x), f(v), f(a), f(m), f(rho), f(u), f(du), f(P), f(cs), f(h), f(omega), f(vsig), f(divv),
         f(id), f(frozen), f(ghost_flip), f(ghost_source), f(bin), f(step_begin), f(step_length);
+    if (relativistic)
+      f(N), f(S), f(dS), f(epsilon), f(depsilon), f(pressure_term), f(thermal_rate), f(lorentz),
+          f(enthalpy);
   }
 };
 

@@ -6,6 +6,15 @@
 namespace kilonova {
 
 void declare_sph_parameters(ParameterSchema& schema) {
+  schema.add(string_param("SPH", "scheme", "newtonian",
+                          "newtonian: seed eqs. 1-9; special_relativistic: Rosswog (2010) with "
+                          "c = 1 (docs/relativity.md)",
+                          {"newtonian", "special_relativistic"}));
+  schema.add(at_least(real_param("SPH", "sr_dissipation", 0.5,
+                                 "special_relativistic: dissipation parameter K (Chow & "
+                                 "Monaghan 1997, signal speeds from the relativistic "
+                                 "eigenvalues)"),
+                      0.0));
   schema.add(string_param("SPH", "kernel", "M4", "smoothing kernel", kernel_names()));
   schema.add(at_least(real_param("SPH", "eta", 0.0,
                                  "h = eta (m/rho)^(1/D); 0 picks the kernel's default "
@@ -45,6 +54,8 @@ SphConfig read_sph_config(const Parameters& params) {
   config.grad_h = params.boolean("SPH", "grad_h");
   config.h_tolerance = params.real("SPH", "h_tolerance");
   config.h_max_iterations = static_cast<int>(params.integer("SPH", "h_max_iterations"));
+  config.special_relativistic = params.string("SPH", "scheme") == "special_relativistic";
+  config.sr_dissipation = params.real("SPH", "sr_dissipation");
   return config;
 }
 

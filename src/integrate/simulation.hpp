@@ -28,6 +28,8 @@
 #include "integrate/run_config.hpp"
 #include "io/snapshot.hpp"
 #include "problems/problem.hpp"
+#include "relativity/sr_forces.hpp"
+#include "relativity/sr_state.hpp"
 #include "tree/octree.hpp"
 
 namespace kilonova {
@@ -93,9 +95,10 @@ class Simulation {
     mark_frozen_layers(p_, box_, boundary_, Kernel::support);
     evolved_count_ = p_.count_active();
     t_ = time_.start_time;
+    if (sph_.special_relativistic) start_relativistic();
     update_forces(0.0);
     check_periodic_reach(true);
-    initial_ = conserved_quantities(p_);
+    initial_ = totals();
     initial_h_iterations_ = h_iterations_;
   }
 
@@ -132,7 +135,9 @@ class Simulation {
         continue;
       }
       const double remaining = target - t_;
-      double dt = global_time_step(p_, time_.cfl, time_.force_factor);
+      double dt = sph_.special_relativistic
+                      ? sr_global_time_step(p_, time_.cfl, time_.force_factor)
+                      : global_time_step(p_, time_.cfl, time_.force_factor);
       bool lands = false;
       if (dt >= remaining) {
         dt = remaining, lands = true;
@@ -196,6 +201,7 @@ class Simulation {
 
   // v and u predicted half_dt ahead, for the force evaluation.
   void predict(double half_dt) {
+    if (sph_.special_relativistic) return predict_canonical(half_dt);
     const std::size_t n = p_.size();
     v_predicted_.resize(n), u_predicted_.resize(n);
 #pragma omp parallel for
@@ -236,6 +242,7 @@ class Simulation {
 
   bool evaluate(std::vector<Vec<D>>& velocity, std::vector<double>& u,
                 const std::vector<std::uint32_t>& active) {
+    if (sph_.special_relativistic) return evaluate_relativistic(velocity, u, active);
     auto start = std::chrono::steady_clock::now();
     // With block steps the inactive neighbours' densities are summed afresh
     // too: the active particles' forces then see the pressures of the current
@@ -274,6 +281,7 @@ class Simulation {
   }
 
   void kick_drift_kick(double dt) {
+    if (sph_.special_relativistic) return relativistic_kick_drift_kick(dt);
     const auto start = std::chrono::steady_clock::now();
     std::size_t n = p_.size();
 #pragma omp parallel for
@@ -528,7 +536,13 @@ class Simulation {
   }
 
   void log_conserved(double dt) {
-    write_conserved_row(dt, conserved_quantities(p_));
+    write_conserved_row(dt, totals());
+  }
+
+  // The logged totals; the relativistic scheme's are per baryon (sr_state.hpp).
+  ConservedQuantities totals() const {
+    return sph_.special_relativistic ? relativistic_totals<D, ConservedQuantities>(p_)
+                                     : conserved_quantities(p_);
   }
 
   // Block steps: inactive particles are mid-step, so their velocities and
@@ -569,14 +583,17 @@ class Simulation {
     }
     // P and c_s of the synchronised state (the force evaluation used predicted u).
     s.pressure.resize(s.size()), s.sound_speed.resize(s.size());
-    eos_->pressure_and_sound_speed(s.density, s.internal_energy, s.pressure, s.sound_speed);
+    if (sph_.special_relativistic)
+      add_relativistic_fields(s);
+    else
+      eos_->pressure_and_sound_speed(s.density, s.internal_energy, s.pressure, s.sound_speed);
     kilonova::write_snapshot(
         fmt::format("{}/snapshot_{:04d}.hdf5", output_.directory, snapshot_count_++), s);
     timers_.io += seconds_since(start);
   }
 
   void print_status(double dt, std::chrono::steady_clock::time_point wall_start) const {
-    print_status(dt, wall_start, real_count(), conserved_quantities(p_));
+    print_status(dt, wall_start, real_count(), totals());
   }
 
   void print_status(double dt, std::chrono::steady_clock::time_point wall_start,
@@ -642,6 +659,126 @@ class Simulation {
         last_forces_.max_neighbours);
   }
 
+  // Special-relativistic scheme (SPH:scheme = special_relativistic; Rosswog
+  // 2010, docs/relativity.md): m is the baryon number, rho the rest-frame
+  // density n, and S, epsilon are evolved; the density walk sums N, recovery
+  // gives v, n, u, P, c_s. Global time step only.
+  void start_relativistic() {
+    if (time_.block_steps)
+      params_.fail("TimeIntegration", "time_steps",
+                   "must be global with SPH:scheme = special_relativistic");
+    if (has_mirror_walls())
+      params_.fail("Boundary", "x",
+                   "reflecting walls are not available with SPH:scheme = special_relativistic; "
+                   "allowed: periodic, frozen, open");
+    p_.relativistic = true;
+    p_.resize(p_.size());
+    rebuild_tree(1.25);
+    const std::vector<double> prescribed_rho = p_.rho, prescribed_u = p_.u;
+    h_iterations_ += compute_density<Kernel, D>(p_, tree_, sph_).h_iterations;
+    initialise_relativistic_state(p_, prescribed_rho, prescribed_u, *eos_);
+  }
+
+  // S and epsilon half_dt ahead: epsilon gains v_bar.dS (v_bar the
+  // time-centred velocity, as in the kicks) and the last kick's rate beyond it.
+  void predict_canonical(double half_dt) {
+    const std::size_t n = p_.size();
+    v_predicted_ = p_.v, u_predicted_ = p_.u;
+    S_predicted_.resize(n), epsilon_predicted_.resize(n);
+#pragma omp parallel for
+    for (std::size_t a = 0; a < n; ++a) {
+      const double half = p_.frozen[a] ? 0.0 : half_dt;
+      const Vec<D> dS = p_.dS[a] * half;
+      S_predicted_[a] = p_.S[a] + dS;
+      const Vec<D> v_bar = (p_.v[a] + S_predicted_[a] * (1.0 / momentum_per_velocity(a))) * 0.5;
+      epsilon_predicted_[a] = p_.epsilon[a] + dot(v_bar, dS) + half * p_.thermal_rate[a];
+    }
+  }
+
+  // gamma w = S / v of the last recovered state.
+  double momentum_per_velocity(std::size_t a) const { return p_.lorentz[a] * p_.enthalpy[a]; }
+
+  bool evaluate_relativistic(std::vector<Vec<D>>& velocity, std::vector<double>& u,
+                             const std::vector<std::uint32_t>& active) {
+    auto start = std::chrono::steady_clock::now();
+    h_iterations_ += compute_density<Kernel, D>(p_, tree_, sph_, active).h_iterations;
+    for (std::uint32_t a : active) p_.N[a] = p_.rho[a];
+    recover_primitives(p_, S_predicted_, epsilon_predicted_, *eos_, active, velocity, u, t_);
+    tree_.update_h_max(p_.h);
+    timers_.density += seconds_since(start);
+    start = std::chrono::steady_clock::now();
+    last_forces_ = compute_sr_forces<Kernel, D>(p_, velocity, tree_, sph_, active);
+    last_force_count_ = active.size();
+    timers_.forces += seconds_since(start);
+    return true;
+  }
+
+  // Kicks S by dS/dt, and epsilon by the dissipative rate plus the pressure
+  // work evaluated with v_bar = (v + S_new/(gamma w))/2, the velocity centred
+  // on the kick: the kinetic energy epsilon gains then matches v.dS to second
+  // order, where the rate at the kick's start would give a cold particle
+  // pushed from rest momentum without energy (u < 0, no primitive state).
+  void canonical_half_kick(const std::vector<std::uint32_t>& list, double half_dt) {
+    v_centred_ = p_.v;
+#pragma omp parallel for
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const std::uint32_t a = list[k];
+      p_.S[a] += p_.dS[a] * half_dt;
+      v_centred_[a] = (p_.v[a] + p_.S[a] * (1.0 / momentum_per_velocity(a))) * 0.5;
+    }
+    sr_pressure_work<Kernel, D>(p_, v_centred_, tree_, sph_, list, pressure_work_);
+#pragma omp parallel for
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const std::uint32_t a = list[k];
+      const double rate = pressure_work_[a] + p_.depsilon[a];
+      p_.epsilon[a] += half_dt * rate;
+      p_.thermal_rate[a] = rate - dot(v_centred_[a], p_.dS[a]);
+    }
+  }
+
+  // KDK on (S, epsilon): the drift uses the velocity recovered after the
+  // opening kick (N is that of the current positions), the forces the state
+  // predicted to mid-step, and the closing kick ends with a recovery at the
+  // new positions.
+  void relativistic_kick_drift_kick(double dt) {
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<std::uint32_t> evolved = evolved_particles(p_);
+    canonical_half_kick(evolved, 0.5 * dt);
+    recover_primitives(p_, p_.S, p_.epsilon, *eos_, evolved, p_.v, p_.u, t_);
+#pragma omp parallel for
+    for (std::size_t k = 0; k < evolved.size(); ++k) drift_particle(evolved[k], dt);
+    timers_.integrate += seconds_since(start);
+    update_forces(0.5 * dt);
+    check_periodic_reach(false);
+    const auto kick = std::chrono::steady_clock::now();
+    evolved = evolved_particles(p_);  // the tree build reorders the slots
+    canonical_half_kick(evolved, 0.5 * dt);
+    recover_primitives(p_, p_.S, p_.epsilon, *eos_, evolved, p_.v, p_.u, t_ + dt);
+    timers_.integrate += seconds_since(kick);
+  }
+
+  // P and the relativistic c_s as recovered, and the scheme's own datasets.
+  void add_relativistic_fields(SnapshotData& s) const {
+    s.scheme = "special_relativistic";
+    SchemeField N{"ComputingFrameDensity", "Computing-frame baryon density N = gamma n", 1,
+                  {0, -3, 0}, {}};
+    SchemeField gamma{"LorentzFactor", "Lorentz factor", 1, {0, 0, 0}, {}};
+    SchemeField S{"CanonicalMomentum", "Canonical momentum per baryon S = gamma w v (c = 1)", 3,
+                  {0, 0, 0}, {}};
+    SchemeField epsilon{"CanonicalEnergy",
+                        "Canonical energy per baryon epsilon = gamma w - P/N (c = 1)", 1, {0, 0, 0},
+                        {}};
+    std::size_t k = 0;
+    for (std::size_t a = 0; a < p_.size(); ++a) {
+      if (p_.is_ghost(a)) continue;
+      s.pressure[k] = p_.P[a], s.sound_speed[k] = p_.cs[a], ++k;
+      N.values.push_back(p_.N[a]), gamma.values.push_back(p_.lorentz[a]);
+      for (int i = 0; i < 3; ++i) S.values.push_back(i < D ? p_.S[a][i] : 0.0);
+      epsilon.values.push_back(p_.epsilon[a]);
+    }
+    s.scheme_fields = {std::move(N), std::move(gamma), std::move(S), std::move(epsilon)};
+  }
+
   const Parameters& params_;
   RunOptions options_;
   SphConfig sph_;
@@ -656,6 +793,10 @@ class Simulation {
   GhostReach ghost_reach_;
   std::vector<Vec<D>> v_predicted_;
   std::vector<double> u_predicted_;
+  std::vector<Vec<D>> S_predicted_;         // relativistic: S and epsilon at mid-step
+  std::vector<double> epsilon_predicted_;
+  std::vector<Vec<D>> v_centred_;     // relativistic: velocities centred on a kick
+  std::vector<double> pressure_work_;  // relativistic: pressure part of d(epsilon)/dt
   std::vector<Vec<D>> synchronised_v_;
   std::vector<double> synchronised_u_;
   std::vector<int> new_bins_;

@@ -171,6 +171,12 @@ void write_particles(hid_t file, const SnapshotData& data) {
   write_dataset(group, "SoundSpeed", data.sound_speed, 1, "Sound speeds", velocity);
   write_dataset(group, "ParticleIDs", data.ids, 1, "Unique particle identifiers", none);
   write_dataset(group, "Frozen", data.frozen, 1, "1 for frozen boundary particles", none);
+  for (const SchemeField& f : data.scheme_fields) {
+    if (f.values.size() != f.columns * data.size())
+      throw std::logic_error("snapshot: scheme field " + f.name + " has the wrong length");
+    write_dataset(group, f.name.c_str(), f.values, f.columns, f.description.c_str(),
+                  {f.unit_exponents[0], f.unit_exponents[1], f.unit_exponents[2]});
+  }
   H5Gclose(group);
 }
 

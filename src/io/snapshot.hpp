@@ -12,6 +12,15 @@
 
 namespace kilonova {
 
+// A scheme's own /PartType0 dataset (N x columns), e.g. the relativistic
+// scheme's ComputingFrameDensity.
+struct SchemeField {
+  std::string name, description;
+  std::size_t columns = 1;
+  std::array<float, 3> unit_exponents{};  // of mass, length, time
+  std::vector<double> values;
+};
+
 struct SnapshotData {
   int dimension = 1;
   double time = 0.0;
@@ -26,6 +35,7 @@ struct SnapshotData {
   std::vector<std::uint64_t> ids;
   std::vector<std::uint8_t> frozen;
   std::vector<std::pair<std::string, std::string>> parameters;  // "Section:key" -> text
+  std::vector<SchemeField> scheme_fields;
 
   std::size_t size() const { return masses.size(); }
 };

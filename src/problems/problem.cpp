@@ -6,17 +6,19 @@
 #include "core/params.hpp"
 #include "problems/sedov.hpp"
 #include "problems/sod.hpp"
+#include "problems/srshock.hpp"
 
 namespace kilonova {
 
 const std::vector<std::string>& problem_names() {
-  static const std::vector<std::string> names{"sod", "sedov"};
+  static const std::vector<std::string> names{"sod", "sedov", "srshock"};
   return names;
 }
 
 void declare_problem_parameters(const std::string& type, ParameterSchema& schema) {
   if (type == "sod") return declare_sod_parameters(schema);
   if (type == "sedov") return declare_sedov_parameters(schema);
+  if (type == "srshock") return declare_srshock_parameters(schema);
   throw std::logic_error("problem without parameters: " + type);
 }
 
@@ -26,6 +28,7 @@ InitialConditions<D> make_initial_conditions(const Parameters& params, const Equ
   const std::string& type = params.string("Problem", "type");
   if (type == "sod") return make_sod<D>(params, eos, eta);
   if (type == "sedov") return make_sedov<D>(params, eos, eta);
+  if (type == "srshock") return make_srshock<D>(params, eos, eta);
   throw std::logic_error("problem without initial conditions: " + type);
 }
 

@@ -10,25 +10,30 @@
 
 namespace kilonova {
 
-void declare_sod_parameters(ParameterSchema& schema) {
+void declare_tube_parameters(ParameterSchema& schema, const TubeDefaults& defaults) {
   const char* const sides[2] = {"left", "right"};
-  const double density[2] = {1.0, 0.125}, pressure[2] = {1.0, 0.1};
   for (int s = 0; s < 2; ++s) {
     const std::string side = sides[s];
-    schema.add(greater_than(
-        real_param("Problem", side + "_density", density[s], side + " state density"), 0.0));
+    schema.add(greater_than(real_param("Problem", side + "_density", defaults.density[s],
+                                       side + " state " + defaults.density_meaning),
+                            0.0));
     schema.add(real_param("Problem", side + "_velocity", 0.0, side + " state x-velocity"));
     schema.add(greater_than(
-        real_param("Problem", side + "_pressure", pressure[s], side + " state pressure"), 0.0));
+        real_param("Problem", side + "_pressure", defaults.pressure[s], side + " state pressure"),
+        0.0));
   }
   schema.add(real_param("Problem", "interface", 0.5, "x position of the initial discontinuity"));
   schema.add(greater_than(
       real_param("Problem", "x_max", 1.0, "length of the tube, which starts at x = 0"), 0.0));
-  schema.add(greater_than(
-      real_param("Problem", "resolution", 800.0, "particles per unit length in the left state"),
-      0.0));
+  schema.add(greater_than(real_param("Problem", "resolution", defaults.resolution,
+                                     "particles per unit length in the left state"),
+                          0.0));
   schema.add(greater_than(
       real_param("Problem", "transverse_width", 0.1, "box width along y and z (2D/3D)"), 0.0));
+}
+
+void declare_sod_parameters(ParameterSchema& schema) {
+  declare_tube_parameters(schema, {{1.0, 0.125}, {1.0, 0.1}, 800.0, "density"});
 }
 
 namespace {

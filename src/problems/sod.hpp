@@ -5,6 +5,16 @@
 
 namespace kilonova {
 
+// The keys of a two-state tube (Problem:left_/right_density, _velocity,
+// _pressure, interface, x_max, resolution, transverse_width); the SR shock
+// tube shares them with its own defaults.
+struct TubeDefaults {
+  double density[2], pressure[2];
+  double resolution;
+  const char* density_meaning;  // for the key's description
+};
+void declare_tube_parameters(ParameterSchema& schema, const TubeDefaults& defaults);
+
 void declare_sod_parameters(ParameterSchema& schema);
 
 template <int D>
