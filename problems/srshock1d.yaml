@@ -17,7 +17,7 @@ SPH:
   scheme: special_relativistic
   kernel: M4
   eta: 1.2
-  grad_h: false
+  grad_h: true             # Rosswog (2010) grad-h terms (docs/relativity.md: without them L1 is ~2x larger)
   sr_dissipation: 0.5
 EOS:
   type: ideal_gas
