@@ -57,6 +57,7 @@ std::vector<Case> cases() {
 struct Worst {
   double v = 0.0, n = 0.0, gamma = 0.0;  // relative errors
   double u = 0.0, P = 0.0;               // relative errors
+  double conserved = 0.0;                // of (N, S, epsilon) recomputed from the result
   double u_ratio = 0.0, P_ratio = 0.0;   // error / (eps * conditioning)
   double u_well = 0.0, P_well = 0.0;     // worst where eps * conditioning < 1e-12
   int iterations_exact_guess = 0, iterations_exact_guess_well = 0, iterations = 0;
@@ -128,6 +129,15 @@ void round_trip(const Case& cs, int count, std::uint64_t seed, Worst& worst) {
       EXPECT_LE(err_u, 1e-10 + bound_factor * eps * kappa_u) << where;
       EXPECT_LE(err_P, 1e-10 + bound_factor * eps * kappa_P) << where;
       EXPECT_NEAR(p.enthalpy, 1.0 + p.internal_energy + p.pressure / p.density, 1e-13 * w) << where;
+      // The conserved variables of the recovered state: the quantities the
+      // data fix, to 1e-10 whatever the conditioning of u and P.
+      const Conserved<D> back =
+          conserved_from_primitive(p.density, p.internal_energy, p.velocity, *eos);
+      const double err_conserved = std::max(
+          {relative(back.N, c.N), relative(back.epsilon, c.epsilon),
+           norm(c.S) > 0.0 ? norm(back.S - c.S) / norm(c.S) : norm(back.S)});
+      EXPECT_LE(err_conserved, 1e-10) << where;
+      worst.conserved = std::max(worst.conserved, err_conserved);
       worst.v = std::max(worst.v, err_v);
       worst.n = std::max(worst.n, err_n);
       worst.gamma = std::max(worst.gamma, err_gamma);
@@ -155,9 +165,10 @@ TEST(PrimitiveRecovery, RandomStatesRoundTrip) {
     std::printf(
         "[ recovery ] %-16s %d recoveries: worst relative error v %.1e n %.1e gamma %.1e "
         "u %.1e P %.1e; u, P over eps*conditioning %.2f, %.2f; u, P where "
-        "well conditioned (<1e-12) %.1e, %.1e; EOS calls max %d (exact guess %d)\n",
+        "well conditioned (<1e-12) %.1e, %.1e; conserved round trip %.1e; EOS calls max %d "
+        "(exact guess %d)\n",
         cs.name.c_str(), worst.states, worst.v, worst.n, worst.gamma, worst.u, worst.P,
-        worst.u_ratio, worst.P_ratio, worst.u_well, worst.P_well, worst.iterations,
+        worst.u_ratio, worst.P_ratio, worst.u_well, worst.P_well, worst.conserved, worst.iterations,
         worst.iterations_exact_guess);
     EXPECT_EQ(worst.states, 9000);
     EXPECT_LE(worst.u_well, 1e-10) << cs.name;
