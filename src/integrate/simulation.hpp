@@ -667,10 +667,11 @@ class Simulation {
     if (time_.block_steps)
       params_.fail("TimeIntegration", "time_steps",
                    "must be global with SPH:scheme = special_relativistic");
-    if (has_mirror_walls())
-      params_.fail("Boundary", "x",
-                   "reflecting walls are not available with SPH:scheme = special_relativistic; "
-                   "allowed: periodic, frozen, open");
+    for (int i = 0; i < D; ++i)
+      if (boundary_.any(i, BoundaryKind::Reflecting))
+        params_.fail("Boundary", std::string(1, "xyz"[i]),
+                     "reflecting walls are not available with SPH:scheme = "
+                     "special_relativistic; allowed: periodic, frozen, open");
     p_.relativistic = true;
     p_.resize(p_.size());
     rebuild_tree(1.25);

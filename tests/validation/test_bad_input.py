@@ -6,6 +6,7 @@ import pytest
 from conftest import PROBLEMS, run_engine
 
 SOD = PROBLEMS / "sod.yaml"
+SRSHOCK = PROBLEMS / "srshock1d.yaml"
 
 
 def write(tmp_path, text):
@@ -53,6 +54,26 @@ CASES = {
     "box too thin for the kernel": (
         lambda t: ["run", PROBLEMS / "sod3d.yaml", "-P", "Problem:transverse_width=0.05"],
         ["sod3d.yaml", "half the periodic box"]),
+    "unknown scheme": (lambda t: ["run", SOD, "-P", "SPH:scheme=relativistic"],
+                       ["SPH:scheme", "allowed: newtonian, special_relativistic"]),
+    "SR scheme with block steps": (
+        lambda t: ["run", SRSHOCK, "-P", "TimeIntegration:time_steps=block"],
+        ["TimeIntegration:time_steps", "must be global", "special_relativistic"]),
+    "SR scheme with reflecting walls": (
+        lambda t: ["run", SOD, "-P", "SPH:scheme=special_relativistic", "-P",
+                   "Boundary:x=reflecting"],
+        ["Boundary:x", "reflecting", "allowed: periodic, frozen, open"]),
+    "SR tube at the speed of light": (lambda t: ["run", SRSHOCK, "-P", "Problem:left_velocity=1"],
+                                      ["-P Problem:left_velocity=1", "|v| < 1"]),
+    "SR tube faster than light": (lambda t: ["run", SRSHOCK, "-P", "Problem:right_velocity=-1.5"],
+                                  ["Problem:right_velocity", "|v| < 1"]),
+    "SR tube with N = 0": (lambda t: ["run", SRSHOCK, "-P", "Problem:right_density=0"],
+                           ["Problem:right_density", "must be > 0"]),
+    "SR tube with P < 0": (lambda t: ["run", SRSHOCK, "-P", "Problem:left_pressure=-1"],
+                           ["Problem:left_pressure", "must be > 0"]),
+    "SR tube with the Newtonian scheme": (
+        lambda t: ["run", SRSHOCK, "-P", "SPH:scheme=newtonian"],
+        ["SPH:scheme", "must be special_relativistic for Problem:type srshock"]),
     "unknown option": (lambda t: ["run", SOD, "--frobnicate"], ["--frobnicate"]),
     "unknown command": (lambda t: ["frobnicate"], ["frobnicate", "allowed: run"]),
 }
