@@ -68,6 +68,65 @@ def sedov_cases(quick: bool):
                                                         "SPH:eta=0"], True
 
 
+def srshock_cases(quick: bool):
+    """Special-relativistic shock tube (problems/srshock*.yaml): convergence in
+    1D, the calibration's ingredients without grad-h, and the 2D strip."""
+    for n in (400, 800, 1600):
+        yield "srshock1d", f"1D, M4, grad-h, {n}/unit length", [f"Problem:resolution={n}"], \
+            n == 1600
+    yield "srshock1d", "1D, M4, no grad-h, 1600/unit length", ["SPH:grad_h=false"], False
+    if not quick:
+        yield "srshock1d", "1D, M4, grad-h, 3200/unit length", ["Problem:resolution=3200"], False
+    yield "srshock2d", "2D, M4, grad-h, 400/unit length, width 0.05", [], True
+
+
+# Sod's states with pressures scaled by 1e-6 (speeds x 1e-3, times x 1e3).
+NEWTONIAN_LIMIT = ["Problem:left_pressure=1e-6", "Problem:right_pressure=1e-7",
+                   "TimeIntegration:end_time=200", "Output:times=[]"]
+
+
+def newtonian_limit_cases(quick: bool):
+    for n in (400,) if quick else (400, 800):
+        yield ("sod", f"SR scheme, {n}/unit length", NEWTONIAN_LIMIT + [
+            "SPH:scheme=special_relativistic", f"Problem:resolution={n}"], False)
+        yield ("sod", f"Newtonian scheme, {n}/unit length",
+               NEWTONIAN_LIMIT + [f"Problem:resolution={n}"], False)
+
+
+def srshock_lines(rows, limit_rows) -> list[str]:
+    lines = ["## Special-relativistic shock tube (Martí & Müller problem 1, Γ = 5/3, t = 0.4)", "",
+             "[P, v_x, N] = [40/3, 0, 10] | [1e-6, 0, 1], interface x = 0.5, c = 1; "
+             "`SPH:scheme: special_relativistic` (Rosswog 2010, docs/relativity.md), M4, η = 1.2, "
+             "Chow–Monaghan dissipation K = 0.5, frozen ends, CFL 0.3. Exact solution: "
+             "`kilonova.srriemann` (p* = 1.44795, v* = 0.71402, shell n = 5.0708). L1 over the "
+             "evolved particles with 0 < x < 1; shell n = mean rest-frame density of the "
+             "particles more than 3h inside contact … shock.", "",
+             "| run | N compared | L1(v) | L1(P) | L1(N) | L1(n) | shell n | shell / exact | "
+             "wall (s) |", "|---|---|---|---|---|---|---|---|---|"]
+    for label, c, seconds, _ in rows:
+        l1 = c.l1
+        shell = (f"{c.shell_density:.4f} | {100 * c.shell_density / c.shell_density_exact:.1f}%"
+                 if c.shell_density is not None else "– | –")
+        lines.append(f"| {label} | {c.n_compared} | {l1['velocity']:.5f} | {l1['pressure']:.5f} | "
+                     f"{l1['computing_frame_density']:.5f} | {l1['rest_density']:.5f} | {shell} | "
+                     f"{seconds:.1f} |")
+    lines += ["", "Targets (issue 6) for problems/srshock1d.yaml at 1600/unit length: L1(v) ≤ "
+              "0.011, L1(P) ≤ 0.007, L1(N) ≤ 0.009, shell n within 95–105% of 5.0708; errors "
+              "falling from 400 to 800 to 1600; 2D L1(v) ≤ 0.03. The issue's 100-line "
+              "calibration without grad-h reached L1(v) = 0.0095, L1(P) = 0.0055, "
+              "L1(N) = 0.0075, shell 99%; this code's no-grad-h row misses that (see "
+              "docs/relativity.md, Limits).", "",
+              "### Newtonian limit: Sod states scaled to speeds ~1e-3 c (γ = 1.4, t = 200)", "",
+              "Both against the Newtonian exact solution (Toro), same lattice and frozen ends; "
+              "the SR scheme has its own dissipation (K = 0.5), the Newtonian one α = 1, β = 2.",
+              "", "| run | L1(ρ) | L1(v) | L1(P) | L1(u) |", "|---|---|---|---|---|"]
+    for label, c, _, _ in limit_rows:
+        l1 = c.l1
+        lines.append(f"| {label} | {l1['density']:.5f} | {l1['velocity']:.5f} | "
+                     f"{l1['pressure']:.5f} | {l1['internal_energy']:.5f} |")
+    return lines + [""]
+
+
 def lattice_table() -> list[str]:
     """`kilonova lattice` for each dimension: the summation-density error of
     every initial arrangement at 32 particles per side."""
@@ -125,7 +184,8 @@ def run_and_compare(cases, scratch: Path):
             figure = FIGURES / f"{problem}_{index}.png"
             plot_comparison(comparison, figure)
         results.append((label, comparison, seconds, figure))
-        print(f"{label}: L1(rho) = {comparison.l1['density']:.5f}", file=sys.stderr)
+        first = next(iter(comparison.l1))
+        print(f"{label}: L1({first}) = {comparison.l1[first]:.5f}", file=sys.stderr)
     return results
 
 
@@ -139,6 +199,8 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as scratch:
         rows = run_and_compare(sod_cases(args.quick), Path(scratch) / "sod")
         blasts = run_and_compare(sedov_cases(args.quick), Path(scratch) / "sedov")
+        relativistic = run_and_compare(srshock_cases(args.quick), Path(scratch) / "srshock")
+        limit = run_and_compare(newtonian_limit_cases(args.quick), Path(scratch) / "limit")
         conservation = []
         for index, (label, overrides) in enumerate(conservation_cases()):
             directory = Path(scratch) / f"periodic{index}"
@@ -187,8 +249,8 @@ def main() -> int:
                      f"{l1['pressure']:.4f} | {c.energy_error:+.2e} | {seconds:.0f} |")
     lines += ["", "Targets (issue 3): 3D 64³ R within 1.5%, peak ≥ 2.6 (M4), L1(ρ) ≤ 0.10, "
               "energy within 1e-3; 32³ R within 3%; 2D 128² R within 1.5%; the octant "
-              "reproduces the full box.", ""] + lattice_table()
-    for label, _, _, figure in rows + blasts:
+              "reproduces the full box.", ""] + srshock_lines(relativistic, limit) + lattice_table()
+    for label, _, _, figure in rows + blasts + relativistic:
         if figure:
             lines += [f"### {label}", "", f"![{label}](figures/{figure.name})", ""]
     args.output.write_text("\n".join(lines))

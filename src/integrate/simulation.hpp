@@ -135,9 +135,8 @@ class Simulation {
         continue;
       }
       const double remaining = target - t_;
-      double dt = sph_.special_relativistic
-                      ? sr_global_time_step(p_, time_.cfl, time_.force_factor)
-                      : global_time_step(p_, time_.cfl, time_.force_factor);
+      double dt = sph_.special_relativistic ? sr_global_time_step(p_, time_.cfl, time_.force_factor)
+                                            : global_time_step(p_, time_.cfl, time_.force_factor);
       bool lands = false;
       if (dt >= remaining) {
         dt = remaining, lands = true;
@@ -697,7 +696,9 @@ class Simulation {
   }
 
   // gamma w = S / v of the last recovered state.
-  double momentum_per_velocity(std::size_t a) const { return p_.lorentz[a] * p_.enthalpy[a]; }
+  double momentum_per_velocity(std::size_t a) const {
+    return p_.lorentz[a] * p_.enthalpy[a];
+  }
 
   bool evaluate_relativistic(std::vector<Vec<D>>& velocity, std::vector<double>& u,
                              const std::vector<std::uint32_t>& active) {
@@ -761,13 +762,18 @@ class Simulation {
   // P and the relativistic c_s as recovered, and the scheme's own datasets.
   void add_relativistic_fields(SnapshotData& s) const {
     s.scheme = "special_relativistic";
-    SchemeField N{"ComputingFrameDensity", "Computing-frame baryon density N = gamma n", 1,
-                  {0, -3, 0}, {}};
+    SchemeField N{
+        "ComputingFrameDensity", "Computing-frame baryon density N = gamma n", 1, {0, -3, 0}, {}};
     SchemeField gamma{"LorentzFactor", "Lorentz factor", 1, {0, 0, 0}, {}};
-    SchemeField S{"CanonicalMomentum", "Canonical momentum per baryon S = gamma w v (c = 1)", 3,
-                  {0, 0, 0}, {}};
+    SchemeField S{"CanonicalMomentum",
+                  "Canonical momentum per baryon S = gamma w v (c = 1)",
+                  3,
+                  {0, 0, 0},
+                  {}};
     SchemeField epsilon{"CanonicalEnergy",
-                        "Canonical energy per baryon epsilon = gamma w - P/N (c = 1)", 1, {0, 0, 0},
+                        "Canonical energy per baryon epsilon = gamma w - P/N (c = 1)",
+                        1,
+                        {0, 0, 0},
                         {}};
     std::size_t k = 0;
     for (std::size_t a = 0; a < p_.size(); ++a) {
@@ -794,9 +800,9 @@ class Simulation {
   GhostReach ghost_reach_;
   std::vector<Vec<D>> v_predicted_;
   std::vector<double> u_predicted_;
-  std::vector<Vec<D>> S_predicted_;         // relativistic: S and epsilon at mid-step
+  std::vector<Vec<D>> S_predicted_;  // relativistic: S and epsilon at mid-step
   std::vector<double> epsilon_predicted_;
-  std::vector<Vec<D>> v_centred_;     // relativistic: velocities centred on a kick
+  std::vector<Vec<D>> v_centred_;      // relativistic: velocities centred on a kick
   std::vector<double> pressure_work_;  // relativistic: pressure part of d(epsilon)/dt
   std::vector<Vec<D>> synchronised_v_;
   std::vector<double> synchronised_u_;

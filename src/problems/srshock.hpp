@@ -11,7 +11,6 @@ namespace kilonova {
 void declare_srshock_parameters(ParameterSchema& schema);
 
 template <int D>
-InitialConditions<D> make_srshock(const Parameters& params, const EquationOfState& eos,
-                                  double eta);
+InitialConditions<D> make_srshock(const Parameters& params, const EquationOfState& eos, double eta);
 
 }  // namespace kilonova

@@ -110,9 +110,9 @@ void sr_pressure_work(const Particles<D>& p, const std::vector<Vec<D>>& velocity
     for_each_sr_partner<Kernel, D>(p, tree, config, a,
                                    [&](std::uint32_t b, const Vec<D>&, const Vec<D>& grad_a,
                                        const Vec<D>& grad_b, const Vec<D>&) {
-                                     sum += sr_pressure_rates<D>(
-                                                p.m[b], p.pressure_term[a], p.pressure_term[b],
-                                                velocity[a], velocity[b], grad_a, grad_b)
+                                     sum += sr_pressure_rates<D>(p.m[b], p.pressure_term[a],
+                                                                 p.pressure_term[b], velocity[a],
+                                                                 velocity[b], grad_a, grad_b)
                                                 .depsilon;
                                    });
     rate[a] = sum;

@@ -46,8 +46,8 @@ void recover_primitives(Particles<D>& p, const std::vector<Vec<D>>& S,
     if (failed.load(std::memory_order_relaxed)) continue;
     const std::uint32_t a = list[k];
     try {
-      store_primitive(p, a, recover_primitive<D>({p.N[a], S[a], epsilon[a]}, eos, p.P[a]),
-                      velocity, u);
+      store_primitive(p, a, recover_primitive<D>({p.N[a], S[a], epsilon[a]}, eos, p.P[a]), velocity,
+                      u);
     } catch (const std::runtime_error& e) {
 #pragma omp critical(sr_recovery_failure)
       if (!failed.exchange(true)) message = fmt::format("particle {}: {}", p.id[a], e.what());
@@ -70,9 +70,8 @@ void initialise_relativistic_state(Particles<D>& p, const std::vector<double>& p
     if (p.is_ghost(a)) continue;
     const double v2 = norm2(p.v[a]);
     if (!(v2 < 1.0))
-      throw std::runtime_error(
-          fmt::format("particle {}: |v| = {} >= 1 in the initial conditions", p.id[a],
-                      std::sqrt(v2)));
+      throw std::runtime_error(fmt::format("particle {}: |v| = {} >= 1 in the initial conditions",
+                                           p.id[a], std::sqrt(v2)));
     const double gamma = 1.0 / std::sqrt((1.0 - v2));
     const double P = eos.evaluate(prescribed_rho[a], prescribed_u[a]).pressure;
     p.N[a] = p.frozen[a] ? prescribed_rho[a] : p.rho[a];

@@ -133,9 +133,9 @@ void round_trip(const Case& cs, int count, std::uint64_t seed, Worst& worst) {
       // data fix, to 1e-10 whatever the conditioning of u and P.
       const Conserved<D> back =
           conserved_from_primitive(p.density, p.internal_energy, p.velocity, *eos);
-      const double err_conserved = std::max(
-          {relative(back.N, c.N), relative(back.epsilon, c.epsilon),
-           norm(c.S) > 0.0 ? norm(back.S - c.S) / norm(c.S) : norm(back.S)});
+      const double err_conserved =
+          std::max({relative(back.N, c.N), relative(back.epsilon, c.epsilon),
+                    norm(c.S) > 0.0 ? norm(back.S - c.S) / norm(c.S) : norm(back.S)});
       EXPECT_LE(err_conserved, 1e-10) << where;
       worst.conserved = std::max(worst.conserved, err_conserved);
       worst.v = std::max(worst.v, err_v);

@@ -45,8 +45,8 @@ double boosted_front_speed(const Vec<2>& v, double cs, const Vec<2>& e) {
   auto projection = [&](double theta) {
     const double c_par = cs * std::cos(theta), c_perp = cs * std::sin(theta);
     const double denominator = 1.0 + speed * c_par;
-    const Vec<2> w = along * ((c_par + speed) / denominator) +
-                     across * (c_perp / (gamma * denominator));
+    const Vec<2> w =
+        along * ((c_par + speed) / denominator) + across * (c_perp / (gamma * denominator));
     return dot(w, e);
   };
   const int samples = 4096;
@@ -108,8 +108,8 @@ TEST(SrDissipation, ActsOnApproachingPairsOnlyAndIsSymmetric) {
   const DissipationState<2> a{{{-0.5, 0.1}}, 2.1, 0.3}, b{{{0.4, -0.2}}, 1.4, 0.05};
   const double nu = 0.01, K = 0.5, vsig = 0.9, N_bar = 3.0;
   const CanonicalRates<2> ab = sr_dissipation_rates<2>(nu, K, vsig, N_bar, e, a, b, grad);
-  const CanonicalRates<2> ba = sr_dissipation_rates<2>(nu, K, vsig, N_bar, e * -1.0, b, a,
-                                                       grad * -1.0);
+  const CanonicalRates<2> ba =
+      sr_dissipation_rates<2>(nu, K, vsig, N_bar, e * -1.0, b, a, grad * -1.0);
   // (v_a - v_b).e < 0: approaching; the momentum change brakes the approach.
   EXPECT_LT(dot(a.v - b.v, e), 0.0);
   EXPECT_GT(dot(ab.dS, e), 0.0);
