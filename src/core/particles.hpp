@@ -13,7 +13,7 @@ template <int D>
 struct Particles {
   std::vector<Vec<D>> x;      // position
   std::vector<Vec<D>> v;      // velocity
-  std::vector<Vec<D>> a;      // acceleration
+  std::vector<Vec<D>> a;      // acceleration (relativistic scheme: dS/dt)
   std::vector<double> m;      // mass
   std::vector<double> rho;    // density
   std::vector<double> u;      // specific internal energy
@@ -37,13 +37,13 @@ struct Particles {
   // Special-relativistic scheme only (empty in Newtonian runs, so they pay
   // nothing): computing-frame baryon density N (m is then the baryon number
   // nu and rho the rest-frame density n), canonical momentum S and energy
-  // epsilon per baryon, dS/dt, the dissipative part of d(epsilon)/dt, the
+  // epsilon per baryon, the dissipative part of d(epsilon)/dt, the
   // pressure term P/(Omega N^2) of the last force evaluation, the rate of
   // epsilon beyond v.dS/dt of the last kick, the Lorentz factor and the
   // enthalpy per baryon w = 1 + u + P/n.
   bool relativistic = false;
   std::vector<double> N;
-  std::vector<Vec<D>> S, dS;
+  std::vector<Vec<D>> S;
   std::vector<double> epsilon, depsilon, pressure_term, thermal_rate, lorentz, enthalpy;
 
   std::size_t size() const { return x.size(); }
@@ -94,7 +94,7 @@ struct Particles {
     f(x), f(v), f(a), f(m), f(rho), f(u), f(du), f(P), f(cs), f(h), f(omega), f(vsig), f(divv),
         f(id), f(frozen), f(ghost_flip), f(ghost_source), f(bin), f(step_begin), f(step_length);
     if (relativistic)
-      f(N), f(S), f(dS), f(epsilon), f(depsilon), f(pressure_term), f(thermal_rate), f(lorentz),
+      f(N), f(S), f(epsilon), f(depsilon), f(pressure_term), f(thermal_rate), f(lorentz),
           f(enthalpy);
   }
 };

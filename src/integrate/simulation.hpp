@@ -135,8 +135,7 @@ class Simulation {
         continue;
       }
       const double remaining = target - t_;
-      double dt = sph_.special_relativistic ? sr_global_time_step(p_, time_.cfl, time_.force_factor)
-                                            : global_time_step(p_, time_.cfl, time_.force_factor);
+      double dt = global_time_step(p_, time_.cfl, time_.force_factor);
       bool lands = false;
       if (dt >= remaining) {
         dt = remaining, lands = true;
@@ -688,7 +687,7 @@ class Simulation {
 #pragma omp parallel for
     for (std::size_t a = 0; a < n; ++a) {
       const double half = p_.frozen[a] ? 0.0 : half_dt;
-      const Vec<D> dS = p_.dS[a] * half;
+      const Vec<D> dS = p_.a[a] * half;
       S_predicted_[a] = p_.S[a] + dS;
       const Vec<D> v_bar = (p_.v[a] + S_predicted_[a] * (1.0 / momentum_per_velocity(a))) * 0.5;
       epsilon_predicted_[a] = p_.epsilon[a] + dot(v_bar, dS) + half * p_.thermal_rate[a];
@@ -725,7 +724,7 @@ class Simulation {
 #pragma omp parallel for
     for (std::size_t k = 0; k < list.size(); ++k) {
       const std::uint32_t a = list[k];
-      p_.S[a] += p_.dS[a] * half_dt;
+      p_.S[a] += p_.a[a] * half_dt;
       v_centred_[a] = (p_.v[a] + p_.S[a] * (1.0 / momentum_per_velocity(a))) * 0.5;
     }
     sr_pressure_work<Kernel, D>(p_, v_centred_, tree_, sph_, list, pressure_work_);
@@ -734,7 +733,7 @@ class Simulation {
       const std::uint32_t a = list[k];
       const double rate = pressure_work_[a] + p_.depsilon[a];
       p_.epsilon[a] += half_dt * rate;
-      p_.thermal_rate[a] = rate - dot(v_centred_[a], p_.dS[a]);
+      p_.thermal_rate[a] = rate - dot(v_centred_[a], p_.a[a]);
     }
   }
 

@@ -84,7 +84,7 @@ ForceStats compute_sr_forces(Particles<D>& p, const std::vector<Vec<D>>& velocit
           vsig = std::max(vsig, pair_vsig);
           ++neighbour_count;
         });
-    p.dS[a] = rates.dS;
+    p.a[a] = rates.dS;  // the scheme's "acceleration": global_time_step reads it
     p.depsilon[a] = rates.depsilon;
     p.vsig[a] = vsig;
     p.divv[a] = -divv_sum / N_a;  // dN/dt = -N div v drifts N and h between solves
@@ -117,17 +117,6 @@ void sr_pressure_work(const Particles<D>& p, const std::vector<Vec<D>>& velocity
                                    });
     rate[a] = sum;
   }
-}
-
-// Courant and force conditions with dS/dt in place of the acceleration.
-template <int D>
-double sr_global_time_step(const Particles<D>& p, double cfl, double force_factor) {
-  double dt = HUGE_VAL;
-#pragma omp parallel for reduction(min : dt)
-  for (std::size_t a = 0; a < p.size(); ++a)
-    if (!p.frozen[a])
-      dt = std::min(dt, particle_time_step(p.h[a], p.vsig[a], norm(p.dS[a]), cfl, force_factor));
-  return dt;
 }
 
 }  // namespace kilonova

@@ -80,7 +80,7 @@ void initialise_relativistic_state(Particles<D>& p, const std::vector<double>& p
     const Conserved<D> c = conserved_from_primitive<D>(n, u, p.v[a], eos);
     p.S[a] = c.S;
     p.epsilon[a] = c.epsilon;
-    p.dS[a] = Vec<D>{};
+    p.a[a] = Vec<D>{};  // dS/dt
     p.depsilon[a] = 0.0;
     // The primitive state as recovery will see it (N here is the summed one).
     store_primitive(p, a, recover_primitive<D>({p.N[a], c.S, c.epsilon}, eos, P), p.v, p.u);

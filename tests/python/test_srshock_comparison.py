@@ -1,6 +1,7 @@
 """The relativistic shock-tube (srshock) comparison on synthetic snapshots.
 
-The SR SPH scheme does not exist yet, so the snapshots are written here in
+The snapshots are written here (the engine's own are tested in
+tests/validation/test_srshock.py) in
 the layout it will use: the usual /PartType0 datasets (Density is the
 rest-frame n) plus ComputingFrameDensity (N), LorentzFactor,
 CanonicalMomentum and CanonicalEnergy.  Filled with the exact solution, the

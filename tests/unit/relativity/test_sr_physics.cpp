@@ -222,8 +222,8 @@ TEST(SrForces, ConserveMomentumAndEnergyToRoundOff) {
     Vec<2> momentum{}, momentum_scale{};
     double energy = 0.0, energy_scale = 0.0;
     for (std::size_t a = 0; a < g.p.size(); ++a) {
-      momentum += g.p.dS[a] * g.p.m[a];
-      for (int i = 0; i < 2; ++i) momentum_scale[i] += std::abs(g.p.dS[a][i] * g.p.m[a]);
+      momentum += g.p.a[a] * g.p.m[a];  // dS/dt
+      for (int i = 0; i < 2; ++i) momentum_scale[i] += std::abs(g.p.a[a][i] * g.p.m[a]);
       energy += g.p.m[a] * (work[a] + g.p.depsilon[a]);
       energy_scale += g.p.m[a] * (std::abs(work[a]) + std::abs(g.p.depsilon[a]));
     }
