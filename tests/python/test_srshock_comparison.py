@@ -1,8 +1,7 @@
 """The relativistic shock-tube (srshock) comparison on synthetic snapshots.
 
-The snapshots are written here (the engine's own are tested in
-tests/validation/test_srshock.py) in
-the layout it will use: the usual /PartType0 datasets (Density is the
+The snapshots are written here in the layout of the engine's SR scheme
+(whose own runs tests/validation/test_srshock.py checks): the usual /PartType0 datasets (Density is the
 rest-frame n) plus ComputingFrameDensity (N), LorentzFactor,
 CanonicalMomentum and CanonicalEnergy.  Filled with the exact solution, the
 L1 errors are round-off; with known perturbations they are known in
