@@ -38,6 +38,14 @@ inline double conductivity_factor(double m_b, double alpha_u, double u_a, double
   return m_b * alpha_u * std::sqrt(std::abs(P_a - P_b) / rho_bar) * (u_a - u_b) / rho_bar;
 }
 
+// Pairs interact within the larger of the two kernels (grad-h) or within the
+// kernel of the mean h (the seed's equations).
+template <class Kernel>
+inline bool force_partners(double h_a, double h_b, double r2, bool grad_h) {
+  const double reach = grad_h ? std::max(h_a, h_b) : 0.5 * (h_a + h_b);
+  return r2 < Kernel::support * Kernel::support * reach * reach;
+}
+
 struct ForceStats {
   long interactions = 0;
   int max_neighbours = 0;
@@ -148,7 +156,6 @@ ForceStats compute_forces(Particles<D>& p, const std::vector<Vec<D>>& velocity,
   if (neighbours && neighbours->size() < n) neighbours->resize(n);
   long interactions = 0;
   int max_neighbours = 0, min_neighbours = 1 << 30;
-  const double support2 = Kernel::support * Kernel::support;
 #pragma omp parallel reduction(+ : interactions) reduction(max : max_neighbours) \
     reduction(min : min_neighbours)
   {
@@ -161,12 +168,9 @@ ForceStats compute_forces(Particles<D>& p, const std::vector<Vec<D>>& velocity,
       const ActiveParticle self{h_a,  p.rho[a], p.cs[a],
                                 u[a], p.P[a],   p.P[a] / (omega_a * p.rho[a] * p.rho[a])};
       buffer.clear();
-      // Partners within the larger of the two kernels (grad-h) or of the mean h.
       const auto consider = [&](std::uint32_t b, const Vec<D>& r_ab, double r2) {
-        if (b == a) return;
         const double h_b = p.h[b];
-        const double reach = config.grad_h ? std::max(h_a, h_b) : 0.5 * (h_a + h_b);
-        if (r2 >= support2 * reach * reach) return;
+        if (b == a || !force_partners<Kernel>(h_a, h_b, r2, config.grad_h)) return;
         const std::size_t j = buffer.count++;
         for (int i = 0; i < D; ++i)
           buffer.separation[i][j] = r_ab[i], buffer.velocity[i][j] = velocity[b][i];

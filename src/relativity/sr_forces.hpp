@@ -24,14 +24,11 @@ template <class Kernel, int D, class Visit>
 void for_each_sr_partner(const Particles<D>& p, const Octree<D>& tree, const SphConfig& config,
                          std::uint32_t a, Visit&& visit) {
   const double h_a = p.h[a];
-  const double support2 = Kernel::support * Kernel::support;
   tree.for_each_neighbour(
       p.x, p.x[a], Kernel::support * h_a, true, Kernel::support,
       [&](std::uint32_t b, const Vec<D>& r_ab, double r2) {
-        if (b == a) return;
         const double h_b = p.h[b], h_bar = 0.5 * (h_a + h_b);
-        const double reach = config.grad_h ? std::max(h_a, h_b) : h_bar;
-        if (r2 >= support2 * reach * reach) return;
+        if (b == a || !force_partners<Kernel>(h_a, h_b, r2, config.grad_h)) return;
         const double r = std::sqrt(r2);
         const Vec<D> e = r_ab * (1.0 / r);
         const Vec<D> grad_bar = e * kernel_dr<Kernel, D>(r, h_bar);

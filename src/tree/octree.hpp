@@ -80,31 +80,20 @@ class Octree {
   template <class Visit>
   void for_each_neighbour(const std::vector<Vec<D>>& x, const Vec<D>& centre, double radius,
                           bool scatter, double reach_per_h, Visit&& visit) const {
-    if (nodes_.empty()) return;
-    std::uint32_t stack[256];
-    int top = 0;
-    stack[top++] = 0;
-    while (top > 0) {
-      const Node& node = nodes_[stack[--top]];
-      const double reach = scatter ? std::max(radius, reach_per_h * node.h_max) : radius;
-      if (box_distance2(node, centre, Vec<D>{}) >= reach * reach) continue;
-      if (node.first_child < 0) {
-        for (std::uint32_t j = node.begin; j < node.end; ++j) {
-          const Vec<D> d = box_.separation(centre, x[j]);
-          const double r2 = norm2(d);
-          if (r2 < reach * reach) visit(j, d, r2);
-        }
-      } else {
-        for (std::uint32_t c = 0; c < node.child_count; ++c)
-          stack[top++] = static_cast<std::uint32_t>(node.first_child) + c;
+    for_each_leaf_near(centre, Vec<D>{}, radius, scatter, reach_per_h, [&](const Node& leaf) {
+      const double reach = scatter ? std::max(radius, reach_per_h * leaf.h_max) : radius;
+      for (std::uint32_t j = leaf.begin; j < leaf.end; ++j) {
+        const Vec<D> d = box_.separation(centre, x[j]);
+        const double r2 = norm2(d);
+        if (r2 < reach * reach) visit(j, d, r2);
       }
-    }
+    });
   }
 
-  // Calls visit(leaf) for every leaf whose box
-  // comes within `radius` of the box centre +- half (nearest periodic image);
-  // with `scatter`, also within reach_per_h * h_max of the leaf. One walk then
-  // serves a group of particles, each filtering the candidates itself.
+  // Calls visit(leaf) for every leaf whose box comes within `radius` of the
+  // box centre +- half (nearest periodic image); with `scatter`, also within
+  // reach_per_h * h_max of the leaf. One walk then serves a group of
+  // particles, each filtering the candidates itself.
   template <class Visit>
   void for_each_leaf_near(const Vec<D>& centre, const Vec<D>& half, double radius, bool scatter,
                           double reach_per_h, Visit&& visit) const {

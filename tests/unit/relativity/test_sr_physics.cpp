@@ -95,12 +95,14 @@ TEST(CharacteristicSpeeds, NewtonianLimitIsVPlusMinusCs) {
 // d(u + v^2/2)/dt when S -> v and P/N^2 -> P/rho^2 (same kernel gradients).
 TEST(SrPairRates, EqualNewtonianMomentumAndTotalEnergyRates) {
   const Vec<3> v_a{{0.3, -0.1, 0.2}}, v_b{{-0.2, 0.4, 0.1}};
-  const Vec<3> g_a{{0.7, -1.1, 0.4}}, g_b{{0.5, -0.9, 0.3}}, g_bar{{0.6, -1.0, 0.35}};
+  const Vec<3> g_a{{0.7, -1.1, 0.4}}, g_b{{0.5, -0.9, 0.3}};
   const double m_b = 0.37, term_a = 1.3, term_b = 0.8;
-  const PairForce<3> f = pair_force<3>(m_b, term_a, term_b, 0.0, v_a - v_b, g_a, g_b, g_bar);
+  // Newtonian grad-h pair terms (Price 2012, eqs. 84-85) without viscosity.
+  const Vec<3> dv_dt = (g_a * term_a + g_b * term_b) * (-m_b);
+  const double du_dt = m_b * term_a * dot(v_a - v_b, g_a);
   const CanonicalRates<3> r = sr_pressure_rates<3>(m_b, term_a, term_b, v_a, v_b, g_a, g_b);
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(r.dS[i], f.acceleration[i], 1e-15);
-  EXPECT_NEAR(r.depsilon, f.energy_rate + dot(v_a, f.acceleration), 1e-15);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(r.dS[i], dv_dt[i], 1e-15);
+  EXPECT_NEAR(r.depsilon, du_dt + dot(v_a, dv_dt), 1e-15);
 }
 
 TEST(SrDissipation, ActsOnApproachingPairsOnlyAndIsSymmetric) {
