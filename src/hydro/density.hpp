@@ -281,9 +281,13 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
                 const bool inside = r2 < radius2;
                 r[inside_count] = r2, index[inside_count] = j;
                 inside_count += inside;
+              }
+              if (!lists) continue;
+              for (std::uint32_t j = begin; j < end; ++j) {
+                const double r2 = distances2[j - begin];
                 const double reach = scatter_reach * p.h[j];
                 partners[partner_count] = j;
-                partner_count += inside | (r2 < reach * reach);
+                partner_count += (r2 < radius2) | (r2 < reach * reach);
               }
             }
             r.resize(inside_count), index.resize(inside_count), partners.resize(partner_count);

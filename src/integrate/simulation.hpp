@@ -593,6 +593,9 @@ class Simulation {
     Vec<D> x = p_.x[a] + p_.v[a] * dt;
     reflect_at_walls(x, p_.v[a], box_, boundary_);
     p_.x[a] = box_.wrap(x);
+    // At rest relative to its neighbours (div v = 0: most of a blast's
+    // surroundings) rho and h stay: no exp and root for them.
+    if (p_.divv[a] == 0.0) return;
     const double expansion = std::exp(p_.divv[a] * dt);
     p_.rho[a] /= expansion;
     p_.h[a] *= std::pow(expansion, 1.0 / D);
