@@ -771,12 +771,18 @@ class Simulation {
         "  \"peak_rss_bytes\": {}\n}}\n",
         D, Kernel::name, p_.count_active(), omp_get_max_threads(),
         time_.block_steps ? "block" : "global", step_, updates, woken_, outgrown_, wall_seconds_,
-        startup_seconds_, step_ > 0 ? updates / wall_seconds_ : 0.0, loop_timers_.tree,
+        startup_seconds_, step_ > 0 ? updates / compute_seconds() : 0.0, loop_timers_.tree,
         loop_timers_.density, loop_timers_.forces, loop_timers_.integrate, loop_timers_.io,
         loop_h_iterations() / std::max(1.0, updates), last_forces_.min_neighbours,
         last_forces_.max_neighbours,
         static_cast<double>(last_forces_.interactions) / std::max<double>(1, last_force_count_),
         static_cast<long>(usage.ru_maxrss) * 1024);
+  }
+
+  // The step loop's wall time without its snapshot and checkpoint writes: the
+  // time behind the particle-update rate (I/O is reported on its own).
+  double compute_seconds() const {
+    return std::max(1e-12, wall_seconds_ - loop_timers_.io);
   }
 
   double loop_h_iterations() const {
@@ -786,7 +792,7 @@ class Simulation {
   void print_summary() const {
     const double updates = updates_;
     fmt::print("done: {} steps to t = {} in {:.2f} s ({:.3g} particle-updates/s on {} threads)\n",
-               step_, t_, wall_seconds_, updates / wall_seconds_, omp_get_max_threads());
+               step_, t_, wall_seconds_, updates / compute_seconds(), omp_get_max_threads());
     fmt::print(
         "time: tree {:.2f}s, density {:.2f}s, forces {:.2f}s, integration {:.2f}s, "
         "I/O {:.2f}s; h iterations/particle/step {:.2f}; neighbours {}..{}\n",
