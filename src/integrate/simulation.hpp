@@ -755,8 +755,6 @@ class Simulation {
   // initial force evaluation, which counts as start-up.
   std::string timings_json() const {
     const double updates = updates_;
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
     return fmt::format(
         "{{\n  \"dimension\": {},\n  \"kernel\": \"{}\",\n  \"particles\": {},\n"
         "  \"threads\": {},\n  \"time_steps\": \"{}\",\n  \"steps\": {},\n"
@@ -776,7 +774,19 @@ class Simulation {
         loop_h_iterations() / std::max(1.0, updates), last_forces_.min_neighbours,
         last_forces_.max_neighbours,
         static_cast<double>(last_forces_.interactions) / std::max<double>(1, last_force_count_),
-        static_cast<long>(usage.ru_maxrss) * 1024);
+        peak_resident_bytes());
+  }
+
+  // Peak resident memory of this process image: VmHWM from /proc (Linux), as
+  // getrusage's ru_maxrss keeps the high-water mark of the process that
+  // exec'd us (a Python harness would set the floor of every small run).
+  static long peak_resident_bytes() {
+    std::ifstream status("/proc/self/status");
+    for (std::string line; std::getline(status, line);)
+      if (line.rfind("VmHWM:", 0) == 0) return std::stol(line.substr(6)) * 1024;  // in kB
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    return static_cast<long>(usage.ru_maxrss) * 1024;
   }
 
   // The step loop's wall time without its snapshot and checkpoint writes: the
