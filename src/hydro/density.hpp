@@ -159,32 +159,41 @@ inline void squared_separations(const std::vector<Vec<D>>& x, std::uint32_t begi
   }
 }
 
+// Consecutive entries [begin, end) of an active list, near each other in
+// space, served by one tree walk: their bounding box and largest search radius.
+template <int D>
+struct WalkGroup {
+  std::uint32_t begin = 0, end = 0;
+  Vec<D> lo, hi;
+  double radius = 0.0;
+};
+
 // Consecutive entries of `active` (Morton order, so neighbours in space) in
 // groups of at most 16 no wider on any axis than the first one's search
-// radius: one tree walk then serves the group. Returns the offsets of the
-// groups in `active`, and active.size() last.
+// radius (support h margin).
 template <class Kernel, int D>
-std::vector<std::uint32_t> walk_groups(const Particles<D>& p,
-                                       const std::vector<std::uint32_t>& active, double margin) {
+std::vector<WalkGroup<D>> walk_groups(const Particles<D>& p,
+                                      const std::vector<std::uint32_t>& active, double margin) {
   constexpr std::uint32_t max_group = 16;
-  std::vector<std::uint32_t> offsets;
-  Vec<D> lo, hi;
+  std::vector<WalkGroup<D>> groups;
   double width = 0.0;
   for (std::uint32_t k = 0; k < active.size(); ++k) {
     const Vec<D>& x = p.x[active[k]];
-    bool fits = !offsets.empty() && k - offsets.back() < max_group;
+    const double radius = Kernel::support * p.h[active[k]] * margin;
+    bool fits = !groups.empty() && k - groups.back().begin < max_group;
     for (int i = 0; i < D && fits; ++i)
-      fits = std::max(hi[i], x[i]) - std::min(lo[i], x[i]) <= width;
+      fits = std::max(groups.back().hi[i], x[i]) - std::min(groups.back().lo[i], x[i]) <= width;
     if (!fits) {
-      offsets.push_back(k);
-      lo = hi = x;
-      width = Kernel::support * p.h[active[k]] * margin;
-      continue;
+      groups.push_back({k, k, x, x, 0.0});
+      width = radius;
     }
-    for (int i = 0; i < D; ++i) lo[i] = std::min(lo[i], x[i]), hi[i] = std::max(hi[i], x[i]);
+    WalkGroup<D>& g = groups.back();
+    for (int i = 0; i < D; ++i)
+      g.lo[i] = std::min(g.lo[i], x[i]), g.hi[i] = std::max(g.hi[i], x[i]);
+    g.radius = std::max(g.radius, radius);
+    g.end = k + 1;
   }
-  offsets.push_back(static_cast<std::uint32_t>(active.size()));
-  return offsets;
+  return groups;
 }
 
 // What the density walk records besides rho, h and Omega.
@@ -220,8 +229,7 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
   std::vector<double> solved_h(n);
   // At a fixed h the candidates within the kernel reach are all that is needed.
   const double margin = records.fixed_h ? 1.0 : search_margin;
-  const std::vector<std::uint32_t> groups = walk_groups<Kernel>(p, active, margin);
-  const std::size_t group_count = groups.size() - 1;
+  const std::vector<WalkGroup<D>> groups = walk_groups<Kernel>(p, active, margin);
 #pragma omp parallel reduction(+ : iterations, searches) reduction(max : max_iterations)
   {
     std::vector<double> r, m;
@@ -236,20 +244,14 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
       if (tree.box().periodic[i])
         period[i] = tree.box().length[i], inverse_period[i] = 1.0 / tree.box().length[i];
 #pragma omp for schedule(dynamic, 4)
-    for (std::size_t g = 0; g < group_count; ++g) {
-      Vec<D> lo = p.x[active[groups[g]]], hi = lo;
-      double group_radius = 0.0;
-      for (std::uint32_t k = groups[g]; k < groups[g + 1]; ++k) {
-        const Vec<D>& x = p.x[active[k]];
-        for (int i = 0; i < D; ++i) lo[i] = std::min(lo[i], x[i]), hi[i] = std::max(hi[i], x[i]);
-        group_radius = std::max(group_radius, Kernel::support * p.h[active[k]] * margin);
-      }
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      const WalkGroup<D>& group = groups[g];
       leaves.clear();
       tree.for_each_leaf_near(
-          (lo + hi) * 0.5, (hi - lo) * 0.5, group_radius, lists != nullptr, scatter_reach,
-          [&](const typename Octree<D>::Node& leaf) { leaves.push_back(&leaf); });
+          (group.lo + group.hi) * 0.5, (group.hi - group.lo) * 0.5, group.radius, lists != nullptr,
+          scatter_reach, [&](const typename Octree<D>::Node& leaf) { leaves.push_back(&leaf); });
       ++searches;
-      for (std::uint32_t k = groups[g]; k < groups[g + 1]; ++k) {
+      for (std::uint32_t k = group.begin; k < group.end; ++k) {
         const std::uint32_t a = active[k];
         double h_guess = p.h[a];
         // The first guess (h drifted by div v) is close: a 4% margin holds the
@@ -258,6 +260,11 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
         SmoothingLengthSolution s;
         for (int attempt = 0; attempt < 30; ++attempt) {
           const double radius2 = radius * radius;
+          // A force partner: inside the radius, or within its own widened reach.
+          const auto is_partner = [&](std::uint32_t j, double r2) {
+            const double reach = scatter_reach * p.h[j];
+            return (r2 < radius2) | (r2 < reach * reach);
+          };
           if (attempt == 0) {
             // The group's leaves, in the tree walk's order: the same candidates
             // in the same order as a walk of this particle's own. Branch-free
@@ -270,7 +277,7 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
             for (const auto* leaf : leaves) {
               // The leaves this particle's own walk would visit.
               const double leaf_reach =
-                  lists ? std::max(radius, scatter_reach * leaf->h_max) : radius;
+                  Octree<D>::node_reach(*leaf, radius, lists != nullptr, scatter_reach);
               if (tree.distance2(*leaf, p.x[a]) >= leaf_reach * leaf_reach) continue;
               const std::uint32_t begin = leaf->begin, end = leaf->end;
               distances2.resize(end - begin);
@@ -284,10 +291,8 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
               }
               if (!lists) continue;
               for (std::uint32_t j = begin; j < end; ++j) {
-                const double r2 = distances2[j - begin];
-                const double reach = scatter_reach * p.h[j];
                 partners[partner_count] = j;
-                partner_count += (r2 < radius2) | (r2 < reach * reach);
+                partner_count += is_partner(j, distances2[j - begin]);
               }
             }
             r.resize(inside_count), index.resize(inside_count), partners.resize(partner_count);
@@ -300,8 +305,7 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
             r.clear(), m.clear(), index.clear(), partners.clear();
             tree.for_each_neighbour(p.x, p.x[a], radius, lists != nullptr, scatter_reach,
                                     [&](std::uint32_t j, const Vec<D>&, double r2) {
-                                      const double reach = scatter_reach * p.h[j];
-                                      if (r2 < radius2 || r2 < reach * reach) partners.push_back(j);
+                                      if (lists && is_partner(j, r2)) partners.push_back(j);
                                       if (r2 >= radius2) return;
                                       r.push_back(std::sqrt(r2));
                                       m.push_back(p.m[j]);

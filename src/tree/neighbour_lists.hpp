@@ -33,7 +33,6 @@ class NeighbourLists {
     const Range& r = ranges_[k];
     return {arenas_[r.thread].data() + r.offset, r.count};
   }
-  std::size_t size() const { return ranges_.size(); }
 
   // A list that may miss partners (one of them outgrew the reach it was
   // recorded for): its owner walks the tree instead.

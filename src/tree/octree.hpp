@@ -81,7 +81,7 @@ class Octree {
   void for_each_neighbour(const std::vector<Vec<D>>& x, const Vec<D>& centre, double radius,
                           bool scatter, double reach_per_h, Visit&& visit) const {
     for_each_leaf_near(centre, Vec<D>{}, radius, scatter, reach_per_h, [&](const Node& leaf) {
-      const double reach = scatter ? std::max(radius, reach_per_h * leaf.h_max) : radius;
+      const double reach = node_reach(leaf, radius, scatter, reach_per_h);
       for (std::uint32_t j = leaf.begin; j < leaf.end; ++j) {
         const Vec<D> d = box_.separation(centre, x[j]);
         const double r2 = norm2(d);
@@ -103,7 +103,7 @@ class Octree {
     stack[top++] = 0;
     while (top > 0) {
       const Node& node = nodes_[stack[--top]];
-      const double reach = scatter ? std::max(radius, reach_per_h * node.h_max) : radius;
+      const double reach = node_reach(node, radius, scatter, reach_per_h);
       if (box_distance2(node, centre, half) >= reach * reach) continue;
       if (node.first_child < 0) {
         visit(node);
@@ -112,6 +112,12 @@ class Octree {
           stack[top++] = static_cast<std::uint32_t>(node.first_child) + c;
       }
     }
+  }
+
+  // How far a walk must look from a node: the search radius, or with scatter
+  // the widest own reach (reach_per_h * h_max) of its particles if larger.
+  static double node_reach(const Node& node, double radius, bool scatter, double reach_per_h) {
+    return scatter ? std::max(radius, reach_per_h * node.h_max) : radius;
   }
 
   // Squared distance from a point to a node's box (nearest periodic image).
