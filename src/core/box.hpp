@@ -20,6 +20,27 @@ struct Box {
     return d;
   }
 
+  // The minimum image in branch-free, division-free arithmetic, for inner
+  // loops: the same separations as separation() (the two differ only for
+  // a pair exactly half a period apart, far beyond any kernel).
+  struct Periods {
+    Vec<D> length, inverse;  // zero on open axes
+    Vec<D> separation(const Vec<D>& a, const Vec<D>& b) const {
+      Vec<D> d;
+      for (int i = 0; i < D; ++i) {
+        d[i] = a[i] - b[i];
+        d[i] -= length[i] * std::nearbyint(d[i] * inverse[i]);
+      }
+      return d;
+    }
+  };
+  Periods periods() const {
+    Periods out;
+    for (int i = 0; i < D; ++i)
+      if (periodic[i]) out.length[i] = length[i], out.inverse[i] = 1.0 / length[i];
+    return out;
+  }
+
   // Maps a position back into [0, L) on periodic axes.
   Vec<D> wrap(Vec<D> x) const {
     for (int i = 0; i < D; ++i) {

@@ -24,6 +24,8 @@ struct Particles {
   std::vector<double> omega;  // grad-h factor 1 + h/(D rho) drho/dh (1 for frozen particles)
   std::vector<double> vsig;   // maximum signal velocity over neighbours
   std::vector<double> divv;   // velocity divergence (SPH estimate), to drift rho and h
+  // P/(Omega rho^2) of the last force evaluation (relativistic: P/(Omega N^2)).
+  std::vector<double> pressure_term;
   std::vector<std::uint64_t> id;
   std::vector<std::uint8_t> frozen;  // 1: not evolved (frozen layer, or mirror ghost)
   // Mirror ghosts of reflecting walls: bit i of ghost_flip set = mirrored along
@@ -37,14 +39,13 @@ struct Particles {
   // Special-relativistic scheme only (empty in Newtonian runs, so they pay
   // nothing): computing-frame baryon density N (m is then the baryon number
   // nu and rho the rest-frame density n), canonical momentum S and energy
-  // epsilon per baryon, the dissipative part of d(epsilon)/dt, the
-  // pressure term P/(Omega N^2) of the last force evaluation, the rate of
+  // epsilon per baryon, the dissipative part of d(epsilon)/dt, the rate of
   // epsilon beyond v.dS/dt of the last kick, the Lorentz factor and the
   // enthalpy per baryon w = 1 + u + P/n.
   bool relativistic = false;
   std::vector<double> N;
   std::vector<Vec<D>> S;
-  std::vector<double> epsilon, depsilon, pressure_term, thermal_rate, lorentz, enthalpy;
+  std::vector<double> epsilon, depsilon, thermal_rate, lorentz, enthalpy;
 
   std::size_t size() const { return x.size(); }
 
@@ -92,10 +93,9 @@ struct Particles {
   template <class F>
   void for_each_field(F&& f) {
     f(x), f(v), f(a), f(m), f(rho), f(u), f(du), f(P), f(cs), f(h), f(omega), f(vsig), f(divv),
-        f(id), f(frozen), f(ghost_flip), f(ghost_source), f(bin), f(step_begin), f(step_length);
-    if (relativistic)
-      f(N), f(S), f(epsilon), f(depsilon), f(pressure_term), f(thermal_rate), f(lorentz),
-          f(enthalpy);
+        f(pressure_term), f(id), f(frozen), f(ghost_flip), f(ghost_source), f(bin), f(step_begin),
+        f(step_length);
+    if (relativistic) f(N), f(S), f(epsilon), f(depsilon), f(thermal_rate), f(lorentz), f(enthalpy);
   }
 };
 

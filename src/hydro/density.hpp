@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/box.hpp"
 #include "core/particles.hpp"
 #include "hydro/sph_config.hpp"
 #include "kernels/kernels.hpp"
@@ -140,23 +141,21 @@ struct DensityStats {
 };
 
 // Squared minimum-image distances from `centre` to x[begin..end), in one
-// vectorisable pass (the period and its inverse are zero on open axes).
+// vectorisable pass.
 template <int D>
 inline void squared_separations(const std::vector<Vec<D>>& x, std::uint32_t begin,
-                                std::uint32_t end, const Vec<D>& centre, const Vec<D>& period,
-                                const Vec<D>& inverse_period, double* out) {
+                                std::uint32_t end, const Vec<D>& centre,
+                                const typename Box<D>::Periods& periods, double* out) {
   const Vec<D>* xs = x.data() + begin;
   const std::uint32_t n = end - begin;
 #pragma omp simd
-  for (std::uint32_t j = 0; j < n; ++j) {
-    double r2 = 0.0;
-    for (int i = 0; i < D; ++i) {
-      double d = centre[i] - xs[j][i];
-      d -= period[i] * std::nearbyint(d * inverse_period[i]);
-      r2 += d * d;
-    }
-    out[j] = r2;
-  }
+  for (std::uint32_t j = 0; j < n; ++j) out[j] = norm2(periods.separation(centre, xs[j]));
+}
+
+// Resizes v to at least n entries; never shrinks it.
+template <class T>
+inline void grow_to(std::vector<T>& v, std::size_t n) {
+  if (v.size() < n) v.resize(n);
 }
 
 // Consecutive entries [begin, end) of an active list, near each other in
@@ -169,12 +168,15 @@ struct WalkGroup {
 };
 
 // Consecutive entries of `active` (Morton order, so neighbours in space) in
-// groups of at most 16 no wider on any axis than the first one's search
-// radius (support h margin).
+// groups of at most 32 no wider on any axis than twice the first one's
+// search radius (support h margin).
 template <class Kernel, int D>
 std::vector<WalkGroup<D>> walk_groups(const Particles<D>& p,
                                       const std::vector<std::uint32_t>& active, double margin) {
-  constexpr std::uint32_t max_group = 16;
+  // Wider and larger groups than a dense list needs: block steps' sparse
+  // active lists then still share walks (each member filters the leaves).
+  constexpr std::uint32_t max_group = 32;
+  constexpr double width_per_radius = 2.0;
   std::vector<WalkGroup<D>> groups;
   double width = 0.0;
   for (std::uint32_t k = 0; k < active.size(); ++k) {
@@ -185,7 +187,7 @@ std::vector<WalkGroup<D>> walk_groups(const Particles<D>& p,
       fits = std::max(groups.back().hi[i], x[i]) - std::min(groups.back().lo[i], x[i]) <= width;
     if (!fits) {
       groups.push_back({k, k, x, x, 0.0});
-      width = radius;
+      width = radius * width_per_radius;
     }
     WalkGroup<D>& g = groups.back();
     for (int i = 0; i < D; ++i)
@@ -234,22 +236,17 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
   {
     std::vector<double> r, m;
     std::vector<std::uint32_t> index;
-    std::vector<const typename Octree<D>::Node*> leaves;  // the group's candidate leaves
+    typename Octree<D>::LeafBatch leaves;  // the group's candidate leaves
     std::vector<double> distances2;
     std::vector<std::uint32_t> partners;  // candidate force partners
     const int thread = omp_get_thread_num();
     const double scatter_reach = Kernel::support * list_reach_margin;
-    Vec<D> period, inverse_period;  // zero on open axes
-    for (int i = 0; i < D; ++i)
-      if (tree.box().periodic[i])
-        period[i] = tree.box().length[i], inverse_period[i] = 1.0 / tree.box().length[i];
+    const typename Box<D>::Periods periods = tree.box().periods();
 #pragma omp for schedule(dynamic, 4)
     for (std::size_t g = 0; g < groups.size(); ++g) {
       const WalkGroup<D>& group = groups[g];
-      leaves.clear();
-      tree.for_each_leaf_near(
-          (group.lo + group.hi) * 0.5, (group.hi - group.lo) * 0.5, group.radius, lists != nullptr,
-          scatter_reach, [&](const typename Octree<D>::Node& leaf) { leaves.push_back(&leaf); });
+      tree.collect_leaves_near((group.lo + group.hi) * 0.5, (group.hi - group.lo) * 0.5,
+                               group.radius, lists != nullptr, scatter_reach, leaves);
       ++searches;
       for (std::uint32_t k = group.begin; k < group.end; ++k) {
         const std::uint32_t a = active[k];
@@ -258,6 +255,7 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
         // root almost always, and a miss costs a walk of its own.
         double radius = Kernel::support * h_guess * margin;
         SmoothingLengthSolution s;
+        std::size_t candidates = 0, partner_count = 0;  // entries of r, m, index; of partners
         for (int attempt = 0; attempt < 30; ++attempt) {
           const double radius2 = radius * radius;
           // A force partner: inside the radius, or within its own widened reach.
@@ -270,24 +268,22 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
             // in the same order as a walk of this particle's own. Branch-free
             // selection of those within the radius (and, for the list, those
             // within their own widened kernel reach).
-            std::size_t total = 0;
-            for (const auto* leaf : leaves) total += leaf->end - leaf->begin;
-            r.resize(total), index.resize(total), partners.resize(total);
-            std::size_t inside_count = 0, partner_count = 0;
-            for (const auto* leaf : leaves) {
-              // The leaves this particle's own walk would visit.
-              const double leaf_reach =
-                  Octree<D>::node_reach(*leaf, radius, lists != nullptr, scatter_reach);
-              if (tree.distance2(*leaf, p.x[a]) >= leaf_reach * leaf_reach) continue;
-              const std::uint32_t begin = leaf->begin, end = leaf->end;
-              distances2.resize(end - begin);
-              squared_separations(p.x, begin, end, p.x[a], period, inverse_period,
-                                  distances2.data());
+            // The leaves this particle's own walk would visit. The buffers
+            // only grow: no clearing of entries about to be overwritten.
+            tree.mark_leaves_near(leaves, p.x[a], radius, lists != nullptr);
+            for (auto* buffer : {&r, &m}) grow_to(*buffer, leaves.particles);
+            for (auto* buffer : {&index, &partners}) grow_to(*buffer, leaves.particles);
+            candidates = 0, partner_count = 0;
+            for (std::size_t l = 0; l < leaves.size(); ++l) {
+              if (!leaves.near[l]) continue;
+              const std::uint32_t begin = leaves.begin[l], end = leaves.end[l];
+              grow_to(distances2, end - begin);
+              squared_separations(p.x, begin, end, p.x[a], periods, distances2.data());
               for (std::uint32_t j = begin; j < end; ++j) {
                 const double r2 = distances2[j - begin];
                 const bool inside = r2 < radius2;
-                r[inside_count] = r2, index[inside_count] = j;
-                inside_count += inside;
+                r[candidates] = r2, index[candidates] = j;
+                candidates += inside;
               }
               if (!lists) continue;
               for (std::uint32_t j = begin; j < end; ++j) {
@@ -295,9 +291,7 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
                 partner_count += is_partner(j, distances2[j - begin]);
               }
             }
-            r.resize(inside_count), index.resize(inside_count), partners.resize(partner_count);
-            m.resize(inside_count);
-            for (std::size_t c = 0; c < inside_count; ++c) {
+            for (std::size_t c = 0; c < candidates; ++c) {
               r[c] = std::sqrt(r[c]);
               m[c] = p.m[index[c]];
             }
@@ -311,13 +305,14 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
                                       m.push_back(p.m[j]);
                                       index.push_back(j);
                                     });
+            candidates = r.size(), partner_count = partners.size();
             ++searches;
           }
           if (records.fixed_h) {
-            s = density_at_fixed_h<Kernel, D>(h_guess, r.data(), m.data(), r.size());
+            s = density_at_fixed_h<Kernel, D>(h_guess, r.data(), m.data(), candidates);
           } else {
             s = solve_smoothing_length<Kernel, D>(p.m[a], config.eta, h_guess, r.data(), m.data(),
-                                                  r.size(), radius, config.h_tolerance,
+                                                  candidates, radius, config.h_tolerance,
                                                   config.h_max_iterations);
           }
           iterations += s.iterations;
@@ -330,14 +325,14 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
           failed_id = static_cast<long>(p.id[a]);
           continue;
         }
-        if (lists) lists->store(k, thread, partners);
+        if (lists) lists->store(k, thread, {partners.data(), partner_count});
         if (s.h > list_reach_margin * p.h[a]) outgrown[k] = 1;
         solved_h[k] = s.h;
         p.rho[a] = s.rho;
         p.omega[a] = s.omega;
         if (touched) {
           const double reach = Kernel::support * s.h;
-          for (std::size_t c = 0; c < r.size(); ++c) {
+          for (std::size_t c = 0; c < candidates; ++c) {
             if (r[c] >= reach) continue;
             std::atomic_ref<std::uint8_t>((*touched)[p.source_of(index[c])])
                 .store(1, std::memory_order_relaxed);

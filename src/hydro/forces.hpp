@@ -156,17 +156,21 @@ ForceStats compute_forces(Particles<D>& p, const std::vector<Vec<D>>& velocity,
   if (neighbours && neighbours->size() < n) neighbours->resize(n);
   long interactions = 0;
   int max_neighbours = 0, min_neighbours = 1 << 30;
+  // Once per particle, not once per pair (any particle may be a partner).
+  p.pressure_term.resize(p.size());
+#pragma omp parallel for
+  for (std::size_t b = 0; b < p.size(); ++b)
+    p.pressure_term[b] = p.P[b] / ((config.grad_h ? p.omega[b] : 1.0) * p.rho[b] * p.rho[b]);
 #pragma omp parallel reduction(+ : interactions) reduction(max : max_neighbours) \
     reduction(min : min_neighbours)
   {
     PartnerBuffers<D> buffer;
+    const typename Box<D>::Periods periods = tree.box().periods();
 #pragma omp for schedule(dynamic, 64)
     for (std::size_t k = 0; k < n; ++k) {
       const std::uint32_t a = active[k];
       const double h_a = p.h[a];
-      const double omega_a = config.grad_h ? p.omega[a] : 1.0;
-      const ActiveParticle self{h_a,  p.rho[a], p.cs[a],
-                                u[a], p.P[a],   p.P[a] / (omega_a * p.rho[a] * p.rho[a])};
+      const ActiveParticle self{h_a, p.rho[a], p.cs[a], u[a], p.P[a], p.pressure_term[a]};
       buffer.clear();
       const auto consider = [&](std::uint32_t b, const Vec<D>& r_ab, double r2) {
         const double h_b = p.h[b];
@@ -176,15 +180,14 @@ ForceStats compute_forces(Particles<D>& p, const std::vector<Vec<D>>& velocity,
           buffer.separation[i][j] = r_ab[i], buffer.velocity[i][j] = velocity[b][i];
         buffer.r2[j] = r2, buffer.m[j] = p.m[b], buffer.h[j] = h_b, buffer.rho[j] = p.rho[b];
         buffer.cs[j] = p.cs[b], buffer.u[j] = u[b], buffer.P[j] = p.P[b];
-        buffer.pressure_term[j] =
-            p.P[b] / ((config.grad_h ? p.omega[b] : 1.0) * p.rho[b] * p.rho[b]);
+        buffer.pressure_term[j] = p.pressure_term[b];
         buffer.index[j] = b;
       };
       if (lists && lists->complete(k)) {
         const auto list = lists->of(k);
         buffer.reserve_more(list.size());
         for (const std::uint32_t b : list) {
-          const Vec<D> r_ab = tree.box().separation(p.x[a], p.x[b]);
+          const Vec<D> r_ab = periods.separation(p.x[a], p.x[b]);
           consider(b, r_ab, norm2(r_ab));
         }
       } else {

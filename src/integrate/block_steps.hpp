@@ -83,35 +83,39 @@ std::vector<WakeUp> limit_time_bins(const Particles<D>& p, const Box<D>& box,
     return s != a && (p.is_ghost(b) || !p.frozen[s]);
   };
   // The largest bin among each active particle's inactive neighbours, which
-  // does not change; then the active neighbours, iterated, since raising one
-  // bin may raise its neighbours'.
+  // does not change, found in the first pass over the active neighbours;
+  // further passes while a raised bin raises its neighbours'.
   std::vector<int> inactive_max(active.size(), 0);
-#pragma omp parallel for schedule(dynamic, 256)
-  for (std::size_t k = 0; k < active.size(); ++k)
+  const auto raise_to_neighbours = [&](std::size_t k, int limit) {
+    for (std::uint32_t b : paired[k]) {
+      const std::uint32_t s = p.source_of(b);
+      if (!counts(active[k], b, s) || active_index[s] < 0) continue;
+      std::atomic_ref<int> other(new_bin[s]);
+      limit = std::max(limit, other.load(std::memory_order_relaxed));
+    }
+    std::atomic_ref<int> own(new_bin[active[k]]);
+    if (limit - limiter_bins <= own.load(std::memory_order_relaxed)) return false;
+    own.store(limit - limiter_bins, std::memory_order_relaxed);
+    return true;
+  };
+  bool changed = false;
+#pragma omp parallel for schedule(dynamic, 256) reduction(|| : changed)
+  for (std::size_t k = 0; k < active.size(); ++k) {
     for (std::uint32_t b : paired[k]) {
       const std::uint32_t s = p.source_of(b);
       if (counts(active[k], b, s) && active_index[s] < 0)
         inactive_max[k] = std::max(inactive_max[k], int{p.bin[s]});
     }
-  for (bool changed = true; changed;) {
+    changed = raise_to_neighbours(k, inactive_max[k]) || changed;
+  }
+  while (changed) {
     changed = false;
 #pragma omp parallel for schedule(dynamic, 256) reduction(|| : changed)
-    for (std::size_t k = 0; k < active.size(); ++k) {
-      int limit = inactive_max[k];
-      for (std::uint32_t b : paired[k]) {
-        const std::uint32_t s = p.source_of(b);
-        if (!counts(active[k], b, s) || active_index[s] < 0) continue;
-        std::atomic_ref<int> other(new_bin[s]);
-        limit = std::max(limit, other.load(std::memory_order_relaxed));
-      }
-      std::atomic_ref<int> own(new_bin[active[k]]);
-      if (limit - limiter_bins > own.load(std::memory_order_relaxed)) {
-        own.store(limit - limiter_bins, std::memory_order_relaxed);
-        changed = true;
-      }
-    }
+    for (std::size_t k = 0; k < active.size(); ++k)
+      changed = raise_to_neighbours(k, inactive_max[k]) || changed;
   }
   std::vector<WakeUp> wake(n_slots);
+  const typename Box<D>::Periods periods = box.periods();
   const auto raise = [](int& slot, int value) {
     std::atomic_ref<int> ref(slot);
     int seen = ref.load(std::memory_order_relaxed);
@@ -129,7 +133,7 @@ std::vector<WakeUp> limit_time_bins(const Particles<D>& p, const Box<D>& box,
         raise(wake[s].end_bin, own);
         raise(wake[s].min_bin, own - limiter_bins);
       }
-      const Vec<D> r_ab = box.separation(p.x[a], p.x[b]);
+      const Vec<D> r_ab = periods.separation(p.x[a], p.x[b]);
       const int pair_needs = pair_bin(a, b, s, r_ab, norm2(r_ab));
       if (p.bin[s] < pair_needs) {
         raise(wake[s].end_bin, pair_needs);

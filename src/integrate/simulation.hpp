@@ -596,9 +596,8 @@ class Simulation {
     // At rest relative to its neighbours (div v = 0: most of a blast's
     // surroundings) rho and h stay: no exp and root for them.
     if (p_.divv[a] == 0.0) return;
-    const double expansion = std::exp(p_.divv[a] * dt);
-    p_.rho[a] /= expansion;
-    p_.h[a] *= std::pow(expansion, 1.0 / D);
+    p_.rho[a] /= std::exp(p_.divv[a] * dt);
+    p_.h[a] *= std::exp(p_.divv[a] * dt / D);  // the D-th root of the expansion, without pow
   }
 
   // Velocities and energies of every particle at tick `now`: the values a

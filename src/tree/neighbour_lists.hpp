@@ -22,7 +22,7 @@ class NeighbourLists {
   }
 
   // Stores entry k's list in the calling thread's arena.
-  void store(std::size_t k, int thread, const std::vector<std::uint32_t>& list) {
+  void store(std::size_t k, int thread, std::span<const std::uint32_t> list) {
     std::vector<std::uint32_t>& arena = arenas_[thread];
     ranges_[k] = {static_cast<std::uint32_t>(thread), arena.size(),
                   static_cast<std::uint32_t>(list.size())};

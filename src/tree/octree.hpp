@@ -5,6 +5,7 @@
 // of a point (gather) or every particle whose own kernel reaches the point
 // (scatter), across periodic boundaries.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
@@ -20,8 +21,9 @@ template <int D>
 class Octree {
  public:
   struct Node {
-    Vec<D> lo, hi;       // tight bounding box of the node's particles
-    double h_max = 0.0;  // largest smoothing length among them
+    Vec<D> lo, hi;        // tight bounding box of the node's particles
+    Vec<D> centre, half;  // the same box as centre +- half (what the walks test)
+    double h_max = 0.0;   // largest smoothing length among them
     std::uint32_t begin = 0, end = 0;
     std::int32_t first_child = -1;  // children are stored contiguously
     std::uint32_t child_count = 0;
@@ -55,9 +57,10 @@ class Octree {
   void build(const std::vector<Vec<D>>& x, const std::vector<std::uint64_t>& sorted_keys,
              const Box<D>& box, std::uint32_t leaf_size = 12) {
     box_ = box;
+    for (int i = 0; i < D; ++i) wrap_length_[i] = box.periodic[i] ? box.length[i] : HUGE_VAL;
     nodes_.clear();
     if (x.empty()) return;
-    nodes_.push_back(Node{{}, {}, 0.0, 0, static_cast<std::uint32_t>(x.size()), -1, 0});
+    nodes_.push_back(Node{{}, {}, {}, {}, 0.0, 0, static_cast<std::uint32_t>(x.size()), -1, 0});
     split(0, 0, sorted_keys, leaf_size);
     compute_bounds(0, x);
   }
@@ -114,19 +117,72 @@ class Octree {
     }
   }
 
+  // The leaves one walk found for a group of particles, laid out for a
+  // vectorised test of each member against all of them.
+  struct LeafBatch {
+    std::vector<std::uint32_t> begin, end;  // each leaf's particle range
+    std::array<std::vector<double>, D> centre, half;
+    std::vector<double> scatter_reach;  // reach_per_h * h_max of each leaf
+    std::vector<std::uint8_t> near;     // mark_leaves_near's answer, per leaf
+    std::size_t particles = 0;          // in all the leaves
+
+    std::size_t size() const { return begin.size(); }
+    void clear() {
+      begin.clear(), end.clear(), scatter_reach.clear();
+      particles = 0;
+      for (int i = 0; i < D; ++i) centre[i].clear(), half[i].clear();
+    }
+  };
+
+  // Fills `batch` with the leaves for_each_leaf_near visits, in its order.
+  void collect_leaves_near(const Vec<D>& centre, const Vec<D>& half, double radius, bool scatter,
+                           double reach_per_h, LeafBatch& batch) const {
+    batch.clear();
+    for_each_leaf_near(centre, half, radius, scatter, reach_per_h, [&](const Node& leaf) {
+      batch.begin.push_back(leaf.begin), batch.end.push_back(leaf.end);
+      batch.particles += leaf.end - leaf.begin;
+      for (int i = 0; i < D; ++i)
+        batch.centre[i].push_back(leaf.centre[i]), batch.half[i].push_back(leaf.half[i]);
+      batch.scatter_reach.push_back(reach_per_h * leaf.h_max);
+    });
+  }
+
+  // Sets batch.near[l] for each leaf of the batch that a walk around `point`
+  // itself would visit (the test of for_each_leaf_near, in one vectorised
+  // pass, with the same arithmetic).
+  void mark_leaves_near(LeafBatch& batch, const Vec<D>& point, double radius, bool scatter) const {
+    const std::size_t n = batch.size();
+    batch.near.resize(n);
+    std::uint8_t* near = batch.near.data();
+    const double* scatter_reach = batch.scatter_reach.data();
+    std::array<const double*, D> centre, half;
+    for (int i = 0; i < D; ++i) centre[i] = batch.centre[i].data(), half[i] = batch.half[i].data();
+#pragma omp simd
+    for (std::size_t l = 0; l < n; ++l) {
+      double d2 = 0.0;
+      for (int i = 0; i < D; ++i) {
+        double offset = std::abs(point[i] - centre[i][l]);
+        offset = std::min(offset, wrap_length_[i] - offset);
+        const double gap = std::max(0.0, offset - half[i][l]);
+        d2 += gap * gap;
+      }
+      const double reach = scatter ? std::max(radius, scatter_reach[l]) : radius;
+      near[l] = d2 < reach * reach;
+    }
+  }
+
   // How far a walk must look from a node: the search radius, or with scatter
   // the widest own reach (reach_per_h * h_max) of its particles if larger.
   static double node_reach(const Node& node, double radius, bool scatter, double reach_per_h) {
     return scatter ? std::max(radius, reach_per_h * node.h_max) : radius;
   }
 
-  // Squared distance from a point to a node's box (nearest periodic image).
-  double distance2(const Node& node, const Vec<D>& point) const {
-    return box_distance2(node, point, Vec<D>{});
+  const std::vector<Node>& nodes() const {
+    return nodes_;
   }
-
-  const std::vector<Node>& nodes() const { return nodes_; }
-  const Box<D>& box() const { return box_; }
+  const Box<D>& box() const {
+    return box_;
+  }
 
  private:
   void split(std::uint32_t index, int level, const std::vector<std::uint64_t>& keys,
@@ -144,7 +200,7 @@ class Octree {
               keys.begin() + start, keys.begin() + end,
               [&](std::uint64_t k) { return ((k >> shift) & (digits - 1)) <= digit; }) -
           keys.begin());
-      if (stop > start) nodes_.push_back(Node{{}, {}, 0.0, start, stop, -1, 0});
+      if (stop > start) nodes_.push_back(Node{{}, {}, {}, {}, 0.0, start, stop, -1, 0});
       start = stop;
     }
     const auto count = static_cast<std::uint32_t>(nodes_.size() - first);
@@ -166,6 +222,7 @@ class Octree {
       for (std::uint32_t j = node.begin + 1; j < node.end; ++j)
         for (int i = 0; i < D; ++i)
           node.lo[i] = std::min(node.lo[i], x[j][i]), node.hi[i] = std::max(node.hi[i], x[j][i]);
+      set_centre_and_half(node);
       return;
     }
     for (std::uint32_t c = 0; c < node.child_count; ++c) {
@@ -180,6 +237,13 @@ class Octree {
           self.lo[i] = std::min(self.lo[i], ch.lo[i]), self.hi[i] = std::max(self.hi[i], ch.hi[i]);
       }
     }
+    set_centre_and_half(nodes_[index]);
+  }
+
+  static void set_centre_and_half(Node& node) {
+    for (int i = 0; i < D; ++i)
+      node.centre[i] = 0.5 * (node.lo[i] + node.hi[i]),
+      node.half[i] = 0.5 * (node.hi[i] - node.lo[i]);
   }
 
   double compute_h_max(std::uint32_t index, const std::vector<double>& h) {
@@ -198,20 +262,20 @@ class Octree {
   // Squared distance from the box centre +- half (a point if half = 0) to a
   // node's box, over the nearest periodic image: along a periodic axis, the
   // gap between the minimum image of the centres minus the half-widths (exact,
-  // as neither box is wider than the periodic box).
+  // as neither box is wider than the periodic box). Open axes wrap at infinity.
   double box_distance2(const Node& node, const Vec<D>& centre, const Vec<D>& half) const {
     double d2 = 0.0;
     for (int i = 0; i < D; ++i) {
-      const double node_half = 0.5 * (node.hi[i] - node.lo[i]);
-      double offset = std::abs(centre[i] - 0.5 * (node.lo[i] + node.hi[i]));
-      if (box_.periodic[i]) offset = std::min(offset, box_.length[i] - offset);
-      const double gap = std::max(0.0, offset - node_half - half[i]);
+      double offset = std::abs(centre[i] - node.centre[i]);
+      offset = std::min(offset, wrap_length_[i] - offset);
+      const double gap = std::max(0.0, offset - node.half[i] - half[i]);
       d2 += gap * gap;
     }
     return d2;
   }
 
   Box<D> box_;
+  Vec<D> wrap_length_;  // the period on periodic axes, infinity on open ones
   std::vector<Node> nodes_;
 };
 
