@@ -14,12 +14,14 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
 #include "boundary/boundary.hpp"
 #include "boundary/ghosts.hpp"
 #include "core/error.hpp"
+#include "core/exact_sum.hpp"
 #include "core/params.hpp"
 #include "core/units.hpp"
 #include "eos/eos.hpp"
@@ -53,27 +55,25 @@ struct ConservedQuantities {
   double total() const { return kinetic + internal; }
 };
 
-// Totals over the real particles, for the given velocities and energies
-// (summed serially, in slot order: the log does not depend on the threads).
-template <int D>
-ConservedQuantities conserved_quantities(const Particles<D>& p, const std::vector<Vec<D>>& v,
-                                         const std::vector<double>& u) {
-  ConservedQuantities c;
-  for (std::size_t a = 0; a < p.size(); ++a) {
-    if (p.is_ghost(a)) continue;
+// Totals over the real particles, with each one's velocity and energy given
+// by velocity_and_energy(slot), summed exactly: the log does not depend on the threads, the slot
+// order or (later) the split over ranks.
+template <int D, class State>
+ConservedQuantities conserved_quantities(const Particles<D>& p, State&& velocity_and_energy) {
+  const auto sums = exact_sums<7>(p.size(), [&](std::size_t a, std::array<double, 7>& t) {
+    if (p.is_ghost(a)) return false;
+    const auto [v, u] = velocity_and_energy(a);
     const double m = p.m[a];
-    c.mass += m;
-    for (int i = 0; i < D; ++i) c.momentum[i] += m * v[a][i];
-    c.momentum_scale += m * norm(v[a]);
-    c.kinetic += 0.5 * m * norm2(v[a]);
-    c.internal += m * u[a];
-  }
-  return c;
+    t = {m, 0.0, 0.0, 0.0, m * norm(v), 0.5 * m * norm2(v), m * u};
+    for (int i = 0; i < D; ++i) t[1 + i] = m * v[i];
+    return true;
+  });
+  return {sums[0], {sums[1], sums[2], sums[3]}, sums[4], sums[5], sums[6]};
 }
 
 template <int D>
 ConservedQuantities conserved_quantities(const Particles<D>& p) {
-  return conserved_quantities(p, p.v, p.u);
+  return conserved_quantities(p, [&p](std::size_t a) { return std::pair{p.v[a], p.u[a]}; });
 }
 
 struct StepTimers {
@@ -609,16 +609,18 @@ class Simulation {
     const std::size_t n = p_.size();
     v.resize(n), u.resize(n);
 #pragma omp parallel for
-    for (std::size_t a = 0; a < n; ++a) {
-      const bool as_is =
-          p_.frozen[a] || (ended_kicked && p_.step_begin[a] + p_.step_length[a] == now);
-      const double since_midstep = as_is ? 0.0
-                                         : (static_cast<double>(now - p_.step_begin[a]) -
-                                            0.5 * static_cast<double>(p_.step_length[a])) *
-                                               tick;
-      v[a] = p_.v[a] + p_.a[a] * since_midstep;
-      u[a] = p_.u[a] + since_midstep * p_.du[a];
-    }
+    for (std::size_t a = 0; a < n; ++a) std::tie(v[a], u[a]) = at_tick(a, now, tick, ended_kicked);
+  }
+
+  // One particle's velocity and energy at tick `now` (predict_to_tick).
+  std::pair<Vec<D>, double> at_tick(std::size_t a, Tick now, double tick, bool ended_kicked) const {
+    const bool as_is =
+        p_.frozen[a] || (ended_kicked && p_.step_begin[a] + p_.step_length[a] == now);
+    const double since_midstep = as_is ? 0.0
+                                       : (static_cast<double>(now - p_.step_begin[a]) -
+                                          0.5 * static_cast<double>(p_.step_length[a])) *
+                                             tick;
+    return {p_.v[a] + p_.a[a] * since_midstep, p_.u[a] + since_midstep * p_.du[a]};
   }
 
   // Tree, prediction and forces of the particles whose step ends at `now`.
@@ -682,8 +684,8 @@ class Simulation {
   // Block steps: inactive particles are mid-step, so their velocities and
   // energies are predicted to `now` first.
   void log_conserved(double dt, Tick now, double tick) {
-    predict_to_tick(now, tick, true, synchronised_v_, synchronised_u_);
-    last_conserved_ = conserved_quantities(p_, synchronised_v_, synchronised_u_);
+    last_conserved_ =
+        conserved_quantities(p_, [&](std::size_t a) { return at_tick(a, now, tick, true); });
     write_conserved_row(dt, last_conserved_);
   }
 
@@ -956,8 +958,6 @@ class Simulation {
   std::vector<double> epsilon_predicted_;
   std::vector<Vec<D>> v_centred_;      // relativistic: velocities centred on a kick
   std::vector<double> pressure_work_;  // relativistic: pressure part of d(epsilon)/dt
-  std::vector<Vec<D>> synchronised_v_;
-  std::vector<double> synchronised_u_;
   std::vector<int> new_bins_;
   ConservedQuantities last_conserved_;
   double updates_ = 0.0;  // particle updates in the step loop

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/exact_sum.hpp"
 #include "core/particles.hpp"
 #include "eos/eos.hpp"
 #include "relativity/primitive_recovery.hpp"
@@ -92,18 +93,19 @@ void initialise_relativistic_state(Particles<D>& p, const std::vector<double>& p
 // (conserved), internal sum nu u, "kinetic" the difference.
 template <int D, class Totals>
 Totals relativistic_totals(const Particles<D>& p) {
-  Totals c;
-  double total = 0.0;
-  for (std::size_t a = 0; a < p.size(); ++a) {
-    if (p.is_ghost(a)) continue;
+  const auto sums = exact_sums<7>(p.size(), [&](std::size_t a, std::array<double, 7>& t) {
+    if (p.is_ghost(a)) return false;
     const double nu = p.m[a];
-    c.mass += nu;
-    for (int i = 0; i < D; ++i) c.momentum[i] += nu * p.S[a][i];
-    c.momentum_scale += nu * norm(p.S[a]);
-    c.internal += nu * p.u[a];
-    total += nu * (p.epsilon[a] - 1.0);
-  }
-  c.kinetic = total - c.internal;
+    t = {nu, 0.0, 0.0, 0.0, nu * norm(p.S[a]), nu * p.u[a], nu * (p.epsilon[a] - 1.0)};
+    for (int i = 0; i < D; ++i) t[1 + i] = nu * p.S[a][i];
+    return true;
+  });
+  Totals c;
+  c.mass = sums[0];
+  for (int i = 0; i < 3; ++i) c.momentum[i] = sums[1 + i];
+  c.momentum_scale = sums[4];
+  c.internal = sums[5];
+  c.kinetic = sums[6] - c.internal;
   return c;
 }
 
