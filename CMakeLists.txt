@@ -25,6 +25,14 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-serial)
 pkg_check_modules(YAMLCPP REQUIRED IMPORTED_TARGET yaml-cpp)
 pkg_check_modules(FMT REQUIRED IMPORTED_TARGET fmt)
+# MPI (domain decomposition and halo exchange, src/parallel/): on by default
+# when an MPI compiler wrapper is found. Without it src/parallel/ runs as a
+# single rank, so the serial build needs no MPI at all. HDF5 stays serial.
+find_package(MPI COMPONENTS CXX QUIET)
+option(KILONOVA_MPI "Build with MPI (src/parallel/)" ${MPI_CXX_FOUND})
+if(KILONOVA_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "KILONOVA_MPI=ON but no MPI C++ found (Debian: libopenmpi-dev)")
+endif()
 
 execute_process(COMMAND git describe --always --dirty
                 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE KILONOVA_GIT_COMMIT
@@ -40,6 +48,10 @@ add_library(kilonova_lib STATIC ${KILONOVA_LIB_SOURCES})
 target_include_directories(kilonova_lib PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(kilonova_lib PUBLIC OpenMP::OpenMP_CXX PkgConfig::HDF5
                                           PkgConfig::YAMLCPP PkgConfig::FMT)
+if(KILONOVA_MPI)
+  target_link_libraries(kilonova_lib PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(kilonova_lib PUBLIC KILONOVA_HAVE_MPI=1)
+endif()
 
 # Helmholtz EOS: the electron-positron free-energy table is generated at build
 # time from the Fermi-Dirac integrals (a few seconds; nothing is downloaded).
@@ -76,4 +88,21 @@ if(KILONOVA_BUILD_TESTS)
   add_dependencies(kilonova_unit_tests kilonova_helmholtz_table_data)
   include(GoogleTest)
   gtest_discover_tests(kilonova_unit_tests DISCOVERY_TIMEOUT 60)
+
+  # tests/mpi/: the decomposition and halo exchange on 1-4 ranks (a single
+  # rank, run directly, without MPI). Its own main holds the MpiSession.
+  file(GLOB_RECURSE KILONOVA_MPI_TESTS CONFIGURE_DEPENDS tests/mpi/*.cpp)
+  add_executable(kilonova_mpi_tests ${KILONOVA_MPI_TESTS})
+  target_link_libraries(kilonova_mpi_tests PRIVATE kilonova_lib GTest::gtest)
+  if(KILONOVA_MPI)
+    foreach(ranks 1 2 3 4)
+      add_test(NAME mpi_np${ranks}
+               COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${ranks}
+                       $<TARGET_FILE:kilonova_mpi_tests>)
+      set_tests_properties(mpi_np${ranks} PROPERTIES TIMEOUT 300 PROCESSORS ${ranks} ENVIRONMENT
+                           "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+    endforeach()
+  else()
+    add_test(NAME mpi_serial COMMAND kilonova_mpi_tests)
+  endif()
 endif()

@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 debian_packages=(build-essential cmake pkg-config libhdf5-dev libyaml-cpp-dev
-                 libfmt-dev libgtest-dev python3 python3-venv python3-pip)
+                 libfmt-dev libgtest-dev libopenmpi-dev openmpi-bin python3 python3-venv python3-pip)
 
 missing=()
 for pkg in "${debian_packages[@]}"; do
