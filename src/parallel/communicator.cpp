@@ -188,7 +188,8 @@ std::vector<std::size_t> Communicator::exchange_counts(
 }
 
 void Communicator::alltoallv_bytes(const void* send, const std::vector<std::size_t>& send_counts,
-                                   void* recv, const std::vector<std::size_t>& recv_counts,
+                                   void* recv,
+                                   [[maybe_unused]] const std::vector<std::size_t>& recv_counts,
                                    std::size_t record_size) const {
 #ifdef KILONOVA_HAVE_MPI
   if (world_) {
