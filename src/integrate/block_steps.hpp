@@ -61,6 +61,21 @@ struct WakeUp {
   int min_bin = 0;
 };
 
+// Per-slot buffers of the limiter, kept from tick to tick: a call sets only
+// the entries of its active particles and the neighbours it wakes, and the
+// caller resets those (no O(N) pass per tick for a few active particles).
+struct LimiterBuffers {
+  std::vector<std::int32_t> active_index;  // entry in the active list, or -1
+  std::vector<WakeUp> wake;                // how each slot is woken
+  std::vector<std::uint32_t> woken;        // slots whose wake entry is set, ascending
+
+  // Back to the state of a fresh buffer, after the caller used the wake-ups.
+  void clear_wake_ups() {
+    for (std::uint32_t s : woken) wake[s] = WakeUp{};
+    woken.clear();
+  }
+};
+
 // Raises the new bins of the active particles until every one is within
 // limiter_bins of its neighbours' (new bins for active neighbours, current
 // ones for the others), and returns, per slot, how each inactive neighbour is
@@ -69,13 +84,18 @@ struct WakeUp {
 // when the pair's signal velocity (an approaching shock) asks for a shorter
 // step than it has, it ends at the next tick of that shorter step.
 // `paired[k]` holds the slots the force evaluation paired with active[k].
+// Returns buffers.wake (buffers.woken lists the slots it set).
 template <int D, class PairBin>
-std::vector<WakeUp> limit_time_bins(const Particles<D>& p, const Box<D>& box,
-                                    const std::vector<std::uint32_t>& active,
-                                    const std::vector<std::vector<std::uint32_t>>& paired,
-                                    std::vector<int>& new_bin, PairBin&& pair_bin) {
+const std::vector<WakeUp>& limit_time_bins(const Particles<D>& p, const Box<D>& box,
+                                           const std::vector<std::uint32_t>& active,
+                                           const std::vector<std::vector<std::uint32_t>>& paired,
+                                           std::vector<int>& new_bin, PairBin&& pair_bin,
+                                           LimiterBuffers& buffers) {
   const std::size_t n_slots = p.size();
-  std::vector<std::int32_t> active_index(n_slots, -1);
+  buffers.clear_wake_ups();
+  buffers.active_index.resize(n_slots, -1);
+  buffers.wake.resize(n_slots);
+  std::vector<std::int32_t>& active_index = buffers.active_index;
 #pragma omp parallel for
   for (std::size_t k = 0; k < active.size(); ++k)
     active_index[active[k]] = static_cast<std::int32_t>(k);
@@ -114,7 +134,7 @@ std::vector<WakeUp> limit_time_bins(const Particles<D>& p, const Box<D>& box,
     for (std::size_t k = 0; k < active.size(); ++k)
       changed = raise_to_neighbours(k, inactive_max[k]) || changed;
   }
-  std::vector<WakeUp> wake(n_slots);
+  std::vector<WakeUp>& wake = buffers.wake;
   const typename Box<D>::Periods periods = box.periods();
   const auto raise = [](int& slot, int value) {
     std::atomic_ref<int> ref(slot);
@@ -122,25 +142,36 @@ std::vector<WakeUp> limit_time_bins(const Particles<D>& p, const Box<D>& box,
     while (seen < value && !ref.compare_exchange_weak(seen, value)) {
     }
   };
-#pragma omp parallel for schedule(dynamic, 256)
-  for (std::size_t k = 0; k < active.size(); ++k) {
-    const std::uint32_t a = active[k];
-    const int own = new_bin[a];
-    for (std::uint32_t b : paired[k]) {
-      const std::uint32_t s = p.source_of(b);
-      if (!counts(a, b, s) || active_index[s] >= 0) continue;
-      if (p.bin[s] < own - limiter_bins) {
-        raise(wake[s].end_bin, own);
-        raise(wake[s].min_bin, own - limiter_bins);
-      }
-      const Vec<D> r_ab = periods.separation(p.x[a], p.x[b]);
-      const int pair_needs = pair_bin(a, b, s, r_ab, norm2(r_ab));
-      if (p.bin[s] < pair_needs) {
-        raise(wake[s].end_bin, pair_needs);
-        raise(wake[s].min_bin, pair_needs);
+#pragma omp parallel
+  {
+    std::vector<std::uint32_t> woken;  // this thread's, possibly repeated
+#pragma omp for schedule(dynamic, 256) nowait
+    for (std::size_t k = 0; k < active.size(); ++k) {
+      const std::uint32_t a = active[k];
+      const int own = new_bin[a];
+      for (std::uint32_t b : paired[k]) {
+        const std::uint32_t s = p.source_of(b);
+        if (!counts(a, b, s) || active_index[s] >= 0) continue;
+        if (p.bin[s] < own - limiter_bins) {
+          raise(wake[s].end_bin, own);
+          raise(wake[s].min_bin, own - limiter_bins);
+          woken.push_back(s);
+        }
+        const Vec<D> r_ab = periods.separation(p.x[a], p.x[b]);
+        const int pair_needs = pair_bin(a, b, s, r_ab, norm2(r_ab));
+        if (p.bin[s] < pair_needs) {
+          raise(wake[s].end_bin, pair_needs);
+          raise(wake[s].min_bin, pair_needs);
+          woken.push_back(s);
+        }
       }
     }
+#pragma omp critical(kilonova_limiter_woken)
+    buffers.woken.insert(buffers.woken.end(), woken.begin(), woken.end());
   }
+  std::sort(buffers.woken.begin(), buffers.woken.end());
+  buffers.woken.erase(std::unique(buffers.woken.begin(), buffers.woken.end()), buffers.woken.end());
+  for (std::uint32_t a : active) active_index[a] = -1;
   return wake;
 }
 

@@ -311,7 +311,7 @@ class Simulation {
     const auto start = std::chrono::steady_clock::now();
     remove_ghosts(p_);
     ghost_reach_ = add_mirror_ghosts(p_, box_, boundary_, Kernel::support, ghost_margin);
-    const auto order = Octree<D>::morton_order(p_.x, keys_);
+    const auto order = Octree<D>::morton_order(p_.x, keys_, &p_.id);
     p_.permute(order);
     tree_.build(p_.x, keys_, box_);
     timers_.tree += seconds_since(start);
@@ -489,8 +489,8 @@ class Simulation {
   void start_block_steps(const std::vector<std::uint32_t>& active, Tick now, double interval,
                          double tick) {
     const auto start = std::chrono::steady_clock::now();
-    std::vector<int>& bins = new_bins_;
-    bins.assign(p_.size(), 0);
+    std::vector<int>& bins = new_bins_;  // read for active slots only
+    bins.resize(p_.size());
     int too_short = 0;
 #pragma omp parallel for reduction(max : too_short)
     for (std::size_t k = 0; k < active.size(); ++k) {
@@ -528,7 +528,8 @@ class Simulation {
       if (std::ldexp(interval, -int{p_.bin[s]}) <= dt) return int{p_.bin[s]};
       return bin_for_time_step(dt, interval);
     };
-    const std::vector<WakeUp> wake = limit_time_bins(p_, box_, active, paired_, bins, pair_bin);
+    const std::vector<WakeUp>& wake =
+        limit_time_bins(p_, box_, active, paired_, bins, pair_bin, limiter_buffers_);
     for (std::uint32_t a : active) {
       p_.bin[a] = static_cast<std::uint8_t>(bins[a]);
       p_.step_begin[a] = now;
@@ -536,8 +537,7 @@ class Simulation {
       half_kick(a, 0.5 * static_cast<double>(p_.step_length[a]) * tick);
     }
     long woken = 0;
-    for (std::size_t s = 0; s < p_.size(); ++s) {
-      if (wake[s].end_bin < 0) continue;
+    for (const std::uint32_t s : limiter_buffers_.woken) {
       const Tick end = shortened_step_end(now, std::min(wake[s].end_bin, max_time_bin));
       const Tick old_end = p_.step_begin[s] + p_.step_length[s];
       p_.bin[s] = static_cast<std::uint8_t>(
@@ -964,6 +964,7 @@ class Simulation {
   long woken_ = 0;        // steps cut short by the limiter
   std::size_t last_force_count_ = 0;
   std::size_t evolved_count_ = 0;
+  LimiterBuffers limiter_buffers_;   // block steps: the limiter's per-slot state
   double updates_since_sort_ = 0.0;  // block steps: updates since the tree was sorted
   std::vector<std::vector<std::uint32_t>> paired_;  // force partners of each active particle
   std::vector<std::uint8_t> touched_;               // within an active particle's kernel

@@ -30,9 +30,13 @@ class Octree {
   };
 
   // Order in which the particles must be stored for build(): sorted by Morton key
-  // within the bounding cube of the positions. Stable, so ties keep their order.
+  // within the bounding cube of the positions. Ties are broken by `ids` if
+  // given (an order that depends only on the particles, not on how they were
+  // stored before: a rank's domain sorts like the whole run), and otherwise
+  // keep their order.
   static std::vector<std::uint32_t> morton_order(const std::vector<Vec<D>>& x,
-                                                 std::vector<std::uint64_t>& keys_out) {
+                                                 std::vector<std::uint64_t>& keys_out,
+                                                 const std::vector<std::uint64_t>* ids = nullptr) {
     const std::size_t n = x.size();
     Vec<D> lo, hi;
     for (int i = 0; i < D; ++i) lo[i] = hi[i] = n ? x[0][i] : 0.0;
@@ -46,8 +50,10 @@ class Octree {
     for (std::size_t i = 0; i < n; ++i) keys[i] = morton_key<D>(x[i], lo, size);
     std::vector<std::uint32_t> order(n);
     std::iota(order.begin(), order.end(), 0u);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
+    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+      if (keys[a] != keys[b] || !ids) return keys[a] < keys[b];
+      return (*ids)[a] < (*ids)[b];
+    });
     keys_out.resize(n);
     for (std::size_t i = 0; i < n; ++i) keys_out[i] = keys[order[i]];
     return order;
@@ -96,7 +102,10 @@ class Octree {
   // Calls visit(leaf) for every leaf whose box comes within `radius` of the
   // box centre +- half (nearest periodic image); with `scatter`, also within
   // reach_per_h * h_max of the leaf. One walk then serves a group of
-  // particles, each filtering the candidates itself.
+  // particles, each filtering the candidates itself. Leaves come in slot
+  // order (children in curve order), so a particle's candidates do too,
+  // whatever the tree's shape: neighbour sums then do not depend on the leaf
+  // size or on which other particles the tree holds (a rank's domain).
   template <class Visit>
   void for_each_leaf_near(const Vec<D>& centre, const Vec<D>& half, double radius, bool scatter,
                           double reach_per_h, Visit&& visit) const {
@@ -111,7 +120,7 @@ class Octree {
       if (node.first_child < 0) {
         visit(node);
       } else {
-        for (std::uint32_t c = 0; c < node.child_count; ++c)
+        for (std::uint32_t c = node.child_count; c-- > 0;)  // the first child pops first
           stack[top++] = static_cast<std::uint32_t>(node.first_child) + c;
       }
     }

@@ -2,6 +2,7 @@
 // momentum and energy by the pair forces, and the viscosity switch.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 #include <set>
 
@@ -213,6 +214,94 @@ TEST(Density, GroupedWalkMatchesTheDensitiesOfSingleWalks) {
     EXPECT_EQ(g.p.h[a], single.p.h[a]);
     EXPECT_EQ(g.p.rho[a], single.p.rho[a]);
   }
+}
+
+// Densities and forces must not depend on the tree's shape, nor on which
+// other particles it holds: the sums then come out the same, bit for bit,
+// whatever the leaf size and for a rank that holds only its domain and the
+// particles within reach of it (the MPI decomposition relies on this).
+template <int D>
+void check_sums_independent_of_the_tree() {
+  SphConfig config;
+  config.grad_h = true;
+  config.conductivity = 1.0;
+  const Gas<D> uneven = uneven_gas<D>(D == 1 ? 96 : (D == 2 ? 28 : 12), 11);
+  // The domain case needs a box several kernels wide: h varying less.
+  const Gas<D> even = jittered_gas<D>(D == 1 ? 96 : (D == 2 ? 32 : 16), 0.3, 13);
+  const auto evaluate = [&](Gas<D>& g, const std::vector<std::uint32_t>& active) {
+    NeighbourLists lists;
+    prepare_forces(g, config, &lists, active);
+    compute_forces<CubicSplineM4, D>(g.p, g.p.v, g.p.u, g.tree, config, active, nullptr, &lists);
+  };
+  Gas<D> reference;
+  const auto expect_same = [&](const Gas<D>& g, std::uint32_t slot, std::uint32_t reference_slot,
+                               const char* what) {
+    const Particles<D>& p = g.p;
+    const Particles<D>& q = reference.p;
+    ASSERT_EQ(p.id[slot], q.id[reference_slot]);
+    EXPECT_EQ(p.h[slot], q.h[reference_slot]) << what << ", D=" << D;
+    EXPECT_EQ(p.rho[slot], q.rho[reference_slot]) << what << ", D=" << D;
+    for (int i = 0; i < D; ++i) EXPECT_EQ(p.a[slot][i], q.a[reference_slot][i]) << what;
+    EXPECT_EQ(p.du[slot], q.du[reference_slot]) << what << ", D=" << D;
+  };
+  reference = uneven;
+  evaluate(reference, evolved_particles(reference.p));
+  for (std::uint32_t leaf_size : {1u, 3u, 40u}) {
+    Gas<D> g = uneven;
+    g.tree.build(g.p.x, g.keys, g.box, leaf_size);
+    evaluate(g, evolved_particles(g.p));
+    for (std::uint32_t a = 0; a < g.p.size(); ++a) expect_same(g, a, a, "leaf size");
+  }
+  // A domain: an eighth of the curve, with a halo of every particle within
+  // 2.5 kernel reaches of it, in the same relative order and keys. The halo
+  // must hold every candidate of every search radius the h solve uses (its
+  // fallback widens the search to 1.5 h): candidates beyond the kernel add
+  // zeros, but they shift the later ones to other SIMD lanes of the sums.
+  // With 1.25 reaches, some densities here differed in the last bit.
+  const Gas<D>& start = even;
+  reference = even;
+  evaluate(reference, evolved_particles(reference.p));
+  const std::uint32_t n = static_cast<std::uint32_t>(start.p.size());
+  const std::uint32_t first = n / 2, last = n / 2 + n / 8;
+  double h_max = 0.0;
+  for (double h : reference.p.h) h_max = std::max(h_max, h);
+  std::vector<std::uint32_t> kept;
+  for (std::uint32_t b = 0; b < n; ++b) {
+    bool near = b >= first && b < last;
+    for (std::uint32_t a = first; a < last && !near; ++a)
+      near = norm(start.box.separation(start.p.x[a], start.p.x[b])) <
+             2.5 * CubicSplineM4::support * h_max;
+    if (near) kept.push_back(b);
+  }
+  ASSERT_LT(kept.size(), static_cast<std::size_t>(n)) << "the halo must leave particles out";
+  Gas<D> domain;
+  domain.box = start.box;
+  domain.p = start.p;
+  domain.p.compact(
+      [&](std::size_t slot) { return std::binary_search(kept.begin(), kept.end(), slot); });
+  for (std::uint32_t b : kept) domain.keys.push_back(start.keys[b]);
+  // The halo's own fields come from its owners: their solved h, rho, P, c_s.
+  std::vector<std::uint32_t> owned;
+  for (std::uint32_t k = 0; k < kept.size(); ++k) {
+    if (kept[k] >= first && kept[k] < last) {
+      owned.push_back(k);
+      continue;
+    }
+    const std::uint32_t b = kept[k];
+    domain.p.h[k] = reference.p.h[b], domain.p.rho[k] = reference.p.rho[b];
+    domain.p.omega[k] = reference.p.omega[b];
+  }
+  domain.tree.build(domain.p.x, domain.keys, domain.box);
+  // The owned particles solve for h; the halo keeps its owners' values
+  // (their P and c_s follow from rho and u in prepare_forces' EOS call).
+  evaluate(domain, owned);
+  for (std::uint32_t k : owned) expect_same(domain, k, kept[k], "domain");
+}
+
+TEST(Density, SumsDoNotDependOnTheTreeOrTheDomain) {
+  check_sums_independent_of_the_tree<1>();
+  check_sums_independent_of_the_tree<2>();
+  check_sums_independent_of_the_tree<3>();
 }
 
 TEST(Density, FixedHSumsAtTheGivenSmoothingLength) {

@@ -109,8 +109,9 @@ TEST(BlockSteps, LimiterKeepsNeighbouringBinsWithinAFactorFourAndWakesLongSteps)
   const std::vector<int> provisional = c.new_bin;
   const auto no_pair_limit = [](std::uint32_t, std::uint32_t, std::uint32_t, const Vec<2>&,
                                 double) { return 0; };
-  const std::vector<WakeUp> wake =
-      limit_time_bins(c.p, c.box, c.active, c.paired, c.new_bin, no_pair_limit);
+  LimiterBuffers buffers;
+  const std::vector<WakeUp>& wake =
+      limit_time_bins(c.p, c.box, c.active, c.paired, c.new_bin, no_pair_limit, buffers);
   std::vector<char> is_active(c.p.size(), 0);
   for (auto a : c.active) is_active[a] = 1;
   const auto neighbours = [&](std::size_t a, std::size_t b) {
@@ -147,8 +148,9 @@ TEST(BlockSteps, PairSignalSpeedWakesANeighbourWhoseStepIsTooLong) {
   const auto pair_limit = [](std::uint32_t, std::uint32_t, std::uint32_t, const Vec<2>&, double) {
     return 9;
   };
-  const std::vector<WakeUp> wake =
-      limit_time_bins(c.p, c.box, c.active, c.paired, c.new_bin, pair_limit);
+  LimiterBuffers buffers;
+  const std::vector<WakeUp>& wake =
+      limit_time_bins(c.p, c.box, c.active, c.paired, c.new_bin, pair_limit, buffers);
   std::size_t woken = 0;
   for (std::size_t b = 0; b < c.p.size(); ++b)
     if (wake[b].end_bin >= 0) {
