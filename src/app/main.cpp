@@ -2,7 +2,9 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +16,7 @@
 #include "core/error.hpp"
 #include "integrate/stop_request.hpp"
 #include "kilonova/version.hpp"
+#include "parallel/communicator.hpp"
 
 namespace {
 
@@ -103,7 +106,16 @@ std::string how_to_continue(const CommandLine& cl, const kilonova::StoppedBySign
                      command, shell_quoted(stop.checkpoint));
 }
 
-int run(int argc, char** argv) {
+// The rank count when mpirun/mpiexec started this process (OpenMPI's or a
+// PMI launcher's variables): MPI is initialised only then, so a plain run
+// pays nothing for it (a singleton MPI_Init costs a third of a second).
+std::optional<int> launched_ranks() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"})
+    if (const char* value = std::getenv(name)) return std::atoi(value);
+  return std::nullopt;
+}
+
+int run(int argc, char** argv, int ranks) {
   if (argc >= 2 && std::string(argv[1]) == "lattice")
     return kilonova::run_lattice_report(std::vector<std::string>(argv + 2, argv + argc));
   if (argc >= 2 && std::string(argv[1]) == "eos")
@@ -131,6 +143,13 @@ int run(int argc, char** argv) {
   }
   if (!cl.restart.empty() && cl.command != "run")
     throw kilonova::InputError("--restart: only for 'kilonova run'");
+  // Until the driver decomposes the particles (docs/parallel.md), K ranks
+  // would each run the whole problem and write the same files at once.
+  if (ranks > 1)
+    throw kilonova::InputError(fmt::format(
+        "run: started on {} MPI ranks, but runs are not yet distributed; start one process "
+        "(threads: OMP_NUM_THREADS); see docs/parallel.md",
+        ranks));
   try {
     kilonova::run_simulation(params, kilonova::RunOptions{cl.quiet, cl.restart});
   } catch (const kilonova::StoppedBySignal& stop) {
@@ -143,10 +162,17 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::optional<kilonova::MpiSession> mpi;
+  int ranks = 1, rank = 0;
+  if (launched_ranks()) {
+    mpi.emplace(&argc, &argv);
+    const kilonova::Communicator world;
+    ranks = world.size(), rank = world.rank();
+  }
   try {
-    return run(argc, argv);
+    return run(argc, argv, ranks);
   } catch (const kilonova::InputError& e) {
-    fmt::print(stderr, "kilonova: error: {}\n", e.what());
+    if (rank == 0) fmt::print(stderr, "kilonova: error: {}\n", e.what());
     return kilonova::exit_code_input_error;
   } catch (const std::exception& e) {
     fmt::print(stderr, "kilonova: run failed: {}\n", e.what());
