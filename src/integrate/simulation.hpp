@@ -128,6 +128,7 @@ class Simulation {
     last_checkpoint_ = wall_start;
     startup_seconds_ = seconds_since(constructed_);
     const StepTimers timers_before_loop = timers_;
+    loop_start_ = {step_, t_, updates_, h_iterations_};  // after a restart: the checkpoint's
     std::size_t next_output = static_cast<std::size_t>(restart_.run.next_output);
     while (next_output < output_.times.size()) {
       checkpoint_if_requested(next_output);
@@ -740,7 +741,8 @@ class Simulation {
   void print_status(double dt, std::chrono::steady_clock::time_point wall_start, std::size_t active,
                     const ConservedQuantities& c) const {
     const double wall = seconds_since(wall_start);
-    const double done = (t_ - time_.start_time) / (time_.end_time - time_.start_time);
+    // Progress of this process's loop (a restarted run began at the checkpoint's time).
+    const double done = (t_ - loop_start_.time) / (time_.end_time - loop_start_.time);
     fmt::print(
         "step {:6d}  t {:.6e}  dt {:.3e}  active {}/{}  wall {:.2f}s  ETA {:.1f}s  dE/E {:+.2e}\n",
         step_, t_, dt, active, real_count(), wall, done > 0 ? wall * (1.0 - done) / done : 0.0,
@@ -755,10 +757,11 @@ class Simulation {
   // Where the step loop's time went, for bench/: everything after the
   // initial force evaluation, which counts as start-up.
   std::string timings_json() const {
-    const double updates = updates_;
+    const double updates = loop_updates();
     return fmt::format(
         "{{\n  \"dimension\": {},\n  \"kernel\": \"{}\",\n  \"particles\": {},\n"
-        "  \"threads\": {},\n  \"time_steps\": \"{}\",\n  \"steps\": {},\n"
+        "  \"threads\": {},\n  \"time_steps\": \"{}\",\n  \"first_step\": {},\n"
+        "  \"steps\": {},\n"
         "  \"particle_updates\": {:.0f},\n  \"woken_by_limiter\": {},\n"
         "  \"outgrown_neighbour_lists\": {:.0f},\n"
         "  \"loop_seconds\": {:.6f},\n"
@@ -769,9 +772,10 @@ class Simulation {
         "  \"neighbours\": {{\"min\": {}, \"max\": {}, \"mean\": {:.2f}}},\n"
         "  \"peak_rss_bytes\": {}\n}}\n",
         D, Kernel::name, p_.count_active(), omp_get_max_threads(),
-        time_.block_steps ? "block" : "global", step_, updates, woken_, outgrown_, wall_seconds_,
-        startup_seconds_, step_ > 0 ? updates / compute_seconds() : 0.0, loop_timers_.tree,
-        loop_timers_.density, loop_timers_.forces, loop_timers_.integrate, loop_timers_.io,
+        time_.block_steps ? "block" : "global", loop_start_.step, step_ - loop_start_.step, updates,
+        woken_, outgrown_, wall_seconds_, startup_seconds_,
+        updates > 0.0 ? updates / compute_seconds() : 0.0, loop_timers_.tree, loop_timers_.density,
+        loop_timers_.forces, loop_timers_.integrate, loop_timers_.io,
         loop_h_iterations() / std::max(1.0, updates), last_forces_.min_neighbours,
         last_forces_.max_neighbours,
         static_cast<double>(last_forces_.interactions) / std::max<double>(1, last_force_count_),
@@ -796,19 +800,24 @@ class Simulation {
     return std::max(1e-12, wall_seconds_ - loop_timers_.io);
   }
 
+  // h iterations and particle updates of this process's step loop (a
+  // restarted run counts from its checkpoint).
   double loop_h_iterations() const {
-    return h_iterations_ - initial_h_iterations_;
+    return h_iterations_ - loop_start_.h_iterations;
+  }
+  double loop_updates() const {
+    return updates_ - loop_start_.updates;
   }
 
   void print_summary() const {
-    const double updates = updates_;
+    const double updates = loop_updates();
     fmt::print("done: {} steps to t = {} in {:.2f} s ({:.3g} particle-updates/s on {} threads)\n",
                step_, t_, wall_seconds_, updates / compute_seconds(), omp_get_max_threads());
     fmt::print(
         "time: tree {:.2f}s, density {:.2f}s, forces {:.2f}s, integration {:.2f}s, "
         "I/O {:.2f}s; h iterations/particle/step {:.2f}; neighbours {}..{}\n",
         timers_.tree, timers_.density, timers_.forces, timers_.integrate, timers_.io,
-        h_iterations_ / std::max(1.0, updates + p_.count_active()), last_forces_.min_neighbours,
+        loop_h_iterations() / std::max(1.0, updates), last_forces_.min_neighbours,
         last_forces_.max_neighbours);
   }
 
@@ -961,7 +970,14 @@ class Simulation {
   std::vector<int> new_bins_;
   ConservedQuantities last_conserved_;
   double updates_ = 0.0;  // particle updates in the step loop
-  long woken_ = 0;        // steps cut short by the limiter
+  // Where this process's step loop began (rates in timings.json count from it).
+  struct LoopStart {
+    long step = 0;
+    double time = 0.0;
+    double updates = 0.0;
+    double h_iterations = 0.0;
+  } loop_start_;
+  long woken_ = 0;  // steps cut short by the limiter
   std::size_t last_force_count_ = 0;
   std::size_t evolved_count_ = 0;
   LimiterBuffers limiter_buffers_;   // block steps: the limiter's per-slot state

@@ -8,6 +8,7 @@ particle data do not depend on the number of OpenMP threads."""
 
 from __future__ import annotations
 
+import json
 import os
 import random
 import re
@@ -133,6 +134,14 @@ def test_stopped_and_restarted_run_equals_the_uninterrupted_run(case, time_steps
     run(problem, tmp_path, overrides, restart=checkpoint)
     assert_same_runs(reference, tmp_path)
     assert not list(tmp_path.glob("*.tmp"))
+    # timings.json describes the restarted process's loop: its steps and updates only.
+    timings = json.loads((tmp_path / "timings.json").read_text())
+    assert timings["first_step"] == stop
+    assert timings["steps"] == step_count(reference) - stop
+    full = json.loads((reference / "timings.json").read_text())
+    assert full["first_step"] == 0 and full["steps"] == step_count(reference)
+    if time_steps == "global":
+        assert timings["particle_updates"] == timings["steps"] * timings["particles"]
 
 
 def test_chained_restarts_into_another_directory(tmp_path, uninterrupted):
