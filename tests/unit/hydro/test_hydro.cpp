@@ -181,12 +181,17 @@ void check_lists_match_tree_walk(double h_start_factor) {
     const std::set<std::uint32_t> listed(list.begin(), list.end());
     for (std::uint32_t b = 0; b < g.p.size(); ++b) {
       const double r = norm(g.box.separation(g.p.x[a], g.p.x[b]));
-      if (r < CubicSplineM4::support * std::max(g.p.h[a], g.p.h[b]))
+      if (r < CubicSplineM4::support * std::max(g.p.h[a], g.p.h[b])) {
         EXPECT_TRUE(listed.count(b)) << "D=" << D << ": list of " << a << " misses " << b;
+      }
     }
   }
-  if (h_start_factor < 1.0) EXPECT_GT(incomplete, 0u) << "the test must exercise the fallback";
-  if (h_start_factor > 1.0) EXPECT_EQ(incomplete, 0u);
+  if (h_start_factor < 1.0) {
+    EXPECT_GT(incomplete, 0u) << "the test must exercise the fallback";
+  }
+  if (h_start_factor > 1.0) {
+    EXPECT_EQ(incomplete, 0u);
+  }
 }
 
 TEST(Density, NeighbourListsGiveTheTreeWalkForcesBitwise) {

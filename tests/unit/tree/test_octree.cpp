@@ -111,7 +111,9 @@ void check_leaf_walk(bool periodic, bool scatter) {
       for (std::size_t a = first; a < first + 10; ++a) {
         const double r = norm(c.box.separation(c.x[a], c.x[j]));
         const double reach = scatter ? std::max(radius, support * c.h[j]) : radius;
-        if (r < reach) EXPECT_EQ(visited[j], 1) << "member " << a << " misses " << j;
+        if (r < reach) {
+          EXPECT_EQ(visited[j], 1) << "member " << a << " misses " << j;
+        }
       }
     }
   }
