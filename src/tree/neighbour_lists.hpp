@@ -2,9 +2,13 @@
 // Candidate partners of each particle of an active list, recorded by one tree
 // walk and read by later loops of the same evaluation (the force loop), so
 // that the tree is walked once per particle and evaluation. Each thread
-// appends to its own arena; entry k names the arena and the range of its
-// list. Arenas keep their capacity between evaluations: no allocation once
-// the run has warmed up.
+// appends to its own arena of fixed-size blocks; entry k names the thread,
+// the block and the range of its list. Blocks are kept between evaluations
+// (no allocation once the run has warmed up), and a growing arena adds a
+// block instead of reallocating: no copy, and no spare capacity beyond one
+// block per thread (a doubling vector kept up to twice the lists, and three
+// times during its last reallocation: the peak memory of a run).
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -13,6 +17,8 @@ namespace kilonova {
 
 class NeighbourLists {
  public:
+  static constexpr std::size_t block_entries = std::size_t{1} << 18;  // 1 MiB
+
   // Empties every list and sizes the table for `entries` lists and `threads` arenas.
   void reset(std::size_t entries, int threads) {
     ranges_.resize(entries);
@@ -23,15 +29,17 @@ class NeighbourLists {
 
   // Stores entry k's list in the calling thread's arena.
   void store(std::size_t k, int thread, std::span<const std::uint32_t> list) {
-    std::vector<std::uint32_t>& arena = arenas_[thread];
-    ranges_[k] = {static_cast<std::uint32_t>(thread), arena.size(),
+    Arena& arena = arenas_[thread];
+    std::vector<std::uint32_t>& block = arena.block_for(list.size());
+    ranges_[k] = {static_cast<std::uint32_t>(thread), static_cast<std::uint32_t>(arena.current),
+                  static_cast<std::uint32_t>(block.size()),
                   static_cast<std::uint32_t>(list.size())};
-    arena.insert(arena.end(), list.begin(), list.end());
+    block.insert(block.end(), list.begin(), list.end());
   }
 
   std::span<const std::uint32_t> of(std::size_t k) const {
     const Range& r = ranges_[k];
-    return {arenas_[r.thread].data() + r.offset, r.count};
+    return {arenas_[r.thread].blocks[r.block].data() + r.offset, r.count};
   }
 
   // A list that may miss partners (one of them outgrew the reach it was
@@ -41,13 +49,32 @@ class NeighbourLists {
 
  private:
   struct Range {
-    std::uint32_t thread = 0;
-    std::size_t offset = 0;
-    std::uint32_t count = 0;
+    std::uint32_t thread = 0, block = 0, offset = 0, count = 0;
+  };
+  struct Arena {
+    std::vector<std::vector<std::uint32_t>> blocks;
+    std::size_t current = 0;  // the block being filled (blocks beyond it are spare)
+
+    void clear() {
+      for (auto& block : blocks) block.clear();
+      current = 0;
+    }
+    // The block the next list of `size` entries goes to: the current one if
+    // it fits, else the next (kept or new; a list longer than a block gets a
+    // block of its own size).
+    std::vector<std::uint32_t>& block_for(std::size_t size) {
+      if (!blocks.empty() && blocks[current].size() + size <= blocks[current].capacity())
+        return blocks[current];
+      if (!blocks.empty() && !blocks[current].empty()) ++current;
+      if (current == blocks.size()) blocks.emplace_back();
+      std::vector<std::uint32_t>& block = blocks[current];
+      if (block.capacity() < size) block.reserve(std::max(block_entries, size));
+      return block;
+    }
   };
   std::vector<Range> ranges_;
   std::vector<std::uint8_t> incomplete_;
-  std::vector<std::vector<std::uint32_t>> arenas_;
+  std::vector<Arena> arenas_;
 };
 
 }  // namespace kilonova
