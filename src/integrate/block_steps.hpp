@@ -102,37 +102,47 @@ const std::vector<WakeUp>& limit_time_bins(const Particles<D>& p, const Box<D>& 
   const auto counts = [&p](std::uint32_t a, std::uint32_t b, std::uint32_t s) {
     return s != a && (p.is_ghost(b) || !p.frozen[s]);
   };
-  // The largest bin among each active particle's inactive neighbours, which
-  // does not change, found in the first pass over the active neighbours;
-  // further passes while a raised bin raises its neighbours'.
-  std::vector<int> inactive_max(active.size(), 0);
-  const auto raise_to_neighbours = [&](std::size_t k, int limit) {
-    for (std::uint32_t b : paired[k]) {
-      const std::uint32_t s = p.source_of(b);
-      if (!counts(active[k], b, s) || active_index[s] < 0) continue;
-      std::atomic_ref<int> other(new_bin[s]);
-      limit = std::max(limit, other.load(std::memory_order_relaxed));
-    }
+  // Raises active[k]'s new bin to within limiter_bins of `limit`; true if it changed.
+  const auto raise_own = [&](std::size_t k, int limit) {
     std::atomic_ref<int> own(new_bin[active[k]]);
     if (limit - limiter_bins <= own.load(std::memory_order_relaxed)) return false;
     own.store(limit - limiter_bins, std::memory_order_relaxed);
     return true;
   };
+  // The largest new bin among active[k]'s active neighbours, at least `limit`.
+  const auto active_neighbours_max = [&](std::size_t k, int limit) {
+    for (std::uint32_t b : paired[k]) {
+      const std::uint32_t s = p.source_of(b);
+      if (!counts(active[k], b, s) || active_index[s] < 0) continue;
+      limit = std::max(limit, std::atomic_ref<int>(new_bin[s]).load(std::memory_order_relaxed));
+    }
+    return limit;
+  };
+  // One pass over the partners finds each active particle's largest
+  // inactive-neighbour bin (which does not change) and makes the first round
+  // among the active ones; further rounds while a raised bin raises its
+  // neighbours'.
+  std::vector<int> inactive_max(active.size(), 0);
   bool changed = false;
 #pragma omp parallel for schedule(dynamic, 256) reduction(|| : changed)
   for (std::size_t k = 0; k < active.size(); ++k) {
+    int inactive = 0, limit = 0;
     for (std::uint32_t b : paired[k]) {
       const std::uint32_t s = p.source_of(b);
-      if (counts(active[k], b, s) && active_index[s] < 0)
-        inactive_max[k] = std::max(inactive_max[k], int{p.bin[s]});
+      if (!counts(active[k], b, s)) continue;
+      if (active_index[s] < 0)
+        inactive = std::max(inactive, int{p.bin[s]});
+      else
+        limit = std::max(limit, std::atomic_ref<int>(new_bin[s]).load(std::memory_order_relaxed));
     }
-    changed = raise_to_neighbours(k, inactive_max[k]) || changed;
+    inactive_max[k] = inactive;
+    changed = raise_own(k, std::max(inactive, limit)) || changed;
   }
   while (changed) {
     changed = false;
 #pragma omp parallel for schedule(dynamic, 256) reduction(|| : changed)
     for (std::size_t k = 0; k < active.size(); ++k)
-      changed = raise_to_neighbours(k, inactive_max[k]) || changed;
+      changed = raise_own(k, active_neighbours_max(k, inactive_max[k])) || changed;
   }
   std::vector<WakeUp>& wake = buffers.wake;
   const typename Box<D>::Periods periods = box.periods();
