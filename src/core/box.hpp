@@ -12,17 +12,8 @@ struct Box {
   Vec<D> length;
   std::array<bool, D> periodic{};
 
-  // Separation a - b folded to the nearest periodic image.
-  Vec<D> separation(const Vec<D>& a, const Vec<D>& b) const {
-    Vec<D> d = a - b;
-    for (int i = 0; i < D; ++i)
-      if (periodic[i]) d[i] -= length[i] * std::nearbyint(d[i] / length[i]);
-    return d;
-  }
-
-  // The minimum image in branch-free, division-free arithmetic, for inner
-  // loops: the same separations as separation() (the two differ only for
-  // a pair exactly half a period apart, far beyond any kernel).
+  // The minimum image in branch-free arithmetic: inner loops take periods()
+  // once and call its separation per pair (no division there).
   struct Periods {
     Vec<D> length, inverse;  // zero on open axes
     Vec<D> separation(const Vec<D>& a, const Vec<D>& b) const {
@@ -40,6 +31,9 @@ struct Box {
       if (periodic[i]) out.length[i] = length[i], out.inverse[i] = 1.0 / length[i];
     return out;
   }
+
+  // Separation a - b folded to the nearest periodic image.
+  Vec<D> separation(const Vec<D>& a, const Vec<D>& b) const { return periods().separation(a, b); }
 
   // Maps a position back into [0, L) on periodic axes.
   Vec<D> wrap(Vec<D> x) const {

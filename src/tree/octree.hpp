@@ -157,8 +157,8 @@ class Octree {
   }
 
   // Sets batch.near[l] for each leaf of the batch that a walk around `point`
-  // itself would visit (the test of for_each_leaf_near, in one vectorised
-  // pass, with the same arithmetic).
+  // itself would visit (the test of for_each_leaf_near, box_distance2's
+  // arithmetic, in one vectorised pass).
   void mark_leaves_near(LeafBatch& batch, const Vec<D>& point, double radius, bool scatter) const {
     const std::size_t n = batch.size();
     batch.near.resize(n);
@@ -170,9 +170,7 @@ class Octree {
     for (std::size_t l = 0; l < n; ++l) {
       double d2 = 0.0;
       for (int i = 0; i < D; ++i) {
-        double offset = std::abs(point[i] - centre[i][l]);
-        offset = std::min(offset, wrap_length_[i] - offset);
-        const double gap = std::max(0.0, offset - half[i][l]);
+        const double gap = axis_gap(point[i] - centre[i][l], wrap_length_[i], half[i][l], 0.0);
         d2 += gap * gap;
       }
       const double reach = scatter ? std::max(radius, scatter_reach[l]) : radius;
@@ -275,12 +273,21 @@ class Octree {
   double box_distance2(const Node& node, const Vec<D>& centre, const Vec<D>& half) const {
     double d2 = 0.0;
     for (int i = 0; i < D; ++i) {
-      double offset = std::abs(centre[i] - node.centre[i]);
-      offset = std::min(offset, wrap_length_[i] - offset);
-      const double gap = std::max(0.0, offset - node.half[i] - half[i]);
+      const double gap =
+          axis_gap(centre[i] - node.centre[i], wrap_length_[i], node.half[i], half[i]);
       d2 += gap * gap;
     }
     return d2;
+  }
+
+  // The gap along one axis between boxes whose centres are `separation` apart
+  // (folded to the nearest image over `wrap_length`), of half-widths
+  // node_half and other_half: zero where they overlap.
+  static double axis_gap(double separation, double wrap_length, double node_half,
+                         double other_half) {
+    double offset = std::abs(separation);
+    offset = std::min(offset, wrap_length - offset);
+    return std::max(0.0, offset - node_half - other_half);
   }
 
   Box<D> box_;

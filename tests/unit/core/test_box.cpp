@@ -55,7 +55,7 @@ void check_separation(const std::array<bool, D>& periodic, unsigned seed) {
       EXPECT_LE(std::abs(d[i]), 0.5 * box.length[i] * (1 + 1e-12)) << "axis " << i;
     }
     EXPECT_NEAR(norm(d), norm(expected), 1e-12);
-    // The division-free form of the inner loops gives the same bits.
+    // The form inner loops keep (periods() taken once) gives the same bits.
     const Vec<D> fast = box.periods().separation(a, b);
     for (int i = 0; i < D; ++i) EXPECT_EQ(fast[i], d[i]) << "Periods, axis " << i;
   }
