@@ -105,7 +105,6 @@ class Simulation {
     update_forces(0.0);
     check_periodic_reach(true);
     initial_ = totals();
-    initial_h_iterations_ = h_iterations_;
   }
 
   void run() {
@@ -207,7 +206,7 @@ class Simulation {
     initial_ = ConservedQuantities{q[0], {q[1], q[2], q[3]}, q[4], q[5], q[6]};
     updates_ = r.particle_updates, woken_ = r.woken_by_limiter;
     outgrown_ = r.outgrown_neighbour_lists;
-    h_iterations_ = r.h_iterations, initial_h_iterations_ = r.initial_h_iterations;
+    h_iterations_ = r.h_iterations;
     last_force_count_ = r.last_force_count, updates_since_sort_ = r.updates_since_sort;
     // The constructor's force evaluation counted clamps of its own.
     clamps_before_restart_ = r.eos_clamped_evaluations - eos_->clamped_evaluations();
@@ -245,7 +244,7 @@ class Simulation {
                            initial_.internal};
     r.particle_updates = updates_, r.woken_by_limiter = woken_;
     r.outgrown_neighbour_lists = outgrown_;
-    r.h_iterations = h_iterations_, r.initial_h_iterations = initial_h_iterations_;
+    r.h_iterations = h_iterations_;
     r.last_force_count = last_force_count_, r.updates_since_sort = updates_since_sort_;
     r.eos_clamped_evaluations = clamped_evaluations();
     r.conserved_log_bytes = std::filesystem::file_size(conserved_log_path());
@@ -996,7 +995,6 @@ class Simulation {
   double h_iterations_ = 0.0;
   double wall_seconds_ = 0.0;
   double startup_seconds_ = 0.0;
-  double initial_h_iterations_ = 0.0;
   StepTimers loop_timers_;
   std::chrono::steady_clock::time_point constructed_ = std::chrono::steady_clock::now();
   std::ofstream log_;

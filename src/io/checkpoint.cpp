@@ -39,7 +39,6 @@ void write_run_state(hid_t file, const RunState& r) {
                   r.initial_conserved.size());
   write_attribute(group, "ParticleUpdates", r.particle_updates);
   write_attribute(group, "HIterations", r.h_iterations);
-  write_attribute(group, "InitialHIterations", r.initial_h_iterations);
   write_attribute(group, "WokenByLimiter", r.woken_by_limiter);
   write_attribute(group, "OutgrownNeighbourLists", r.outgrown_neighbour_lists);
   write_attribute(group, "LastForceCount", r.last_force_count);
@@ -64,7 +63,6 @@ RunState read_run_state(hid_t file) {
     std::copy(initial.begin(), initial.end(), r.initial_conserved.begin());
     r.particle_updates = read_attribute<double>(group, "ParticleUpdates");
     r.h_iterations = read_attribute<double>(group, "HIterations");
-    r.initial_h_iterations = read_attribute<double>(group, "InitialHIterations");
     r.woken_by_limiter = read_attribute<long>(group, "WokenByLimiter");
     r.outgrown_neighbour_lists = read_attribute<double>(group, "OutgrownNeighbourLists");
     r.last_force_count = read_attribute<std::uint64_t>(group, "LastForceCount");

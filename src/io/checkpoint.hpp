@@ -39,7 +39,6 @@ struct RunState {
   std::array<double, 7> initial_conserved{};
   double particle_updates = 0.0;
   double h_iterations = 0.0;
-  double initial_h_iterations = 0.0;
   long woken_by_limiter = 0;
   double outgrown_neighbour_lists = 0.0;
   std::uint64_t last_force_count = 0;

@@ -63,7 +63,7 @@ Checkpoint sample_checkpoint(const Particles<2>& p) {
   RunState& r = c.run;
   r.time = 0.1234567890123, r.step = 4321, r.snapshot_count = 3, r.next_output = 2;
   r.initial_conserved = {1.0, -1e-17, 2e-300, 0.0, 5.5, 1.0 / 3.0, 2.0 / 7.0};
-  r.particle_updates = 1e9 + 1, r.h_iterations = 12345.5, r.initial_h_iterations = 17;
+  r.particle_updates = 1e9 + 1, r.h_iterations = 12345.5;
   r.woken_by_limiter = 99, r.last_force_count = 1000, r.updates_since_sort = 3.5;
   r.outgrown_neighbour_lists = 7.0;
   r.eos_clamped_evaluations = 1234567890123, r.conserved_log_bytes = 98765;
@@ -123,7 +123,6 @@ TEST(Checkpoint, RoundTripKeepsTheRunStateAndHeader) {
     EXPECT_TRUE(same_bits(r.initial_conserved[i], w.initial_conserved[i])) << i;
   EXPECT_TRUE(same_bits(r.particle_updates, w.particle_updates));
   EXPECT_TRUE(same_bits(r.h_iterations, w.h_iterations));
-  EXPECT_TRUE(same_bits(r.initial_h_iterations, w.initial_h_iterations));
   EXPECT_EQ(r.woken_by_limiter, w.woken_by_limiter);
   EXPECT_EQ(r.outgrown_neighbour_lists, w.outgrown_neighbour_lists);
   EXPECT_EQ(r.last_force_count, w.last_force_count);
