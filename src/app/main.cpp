@@ -98,8 +98,10 @@ std::string shell_quoted(const std::string& word) {
 }
 
 // The command that continues a stopped run: the same file and overrides.
-std::string how_to_continue(const CommandLine& cl, const kilonova::StoppedBySignal& stop) {
-  std::string command = "kilonova run " + shell_quoted(cl.file);
+std::string how_to_continue(const CommandLine& cl, const kilonova::StoppedBySignal& stop,
+                            int ranks) {
+  std::string command = (ranks > 1 ? fmt::format("mpirun -np {} ", ranks) : std::string()) +
+                        "kilonova run " + shell_quoted(cl.file);
   for (const std::string& item : cl.overrides) command += " -P " + shell_quoted(item);
   if (cl.quiet) command += " --quiet";
   return fmt::format("checkpoint written to {}; continue with: {} --restart {}", stop.checkpoint,
@@ -115,7 +117,7 @@ std::optional<int> launched_ranks() {
   return std::nullopt;
 }
 
-int run(int argc, char** argv, int ranks) {
+int run(int argc, char** argv, int ranks, int rank) {
   if (argc >= 2 && std::string(argv[1]) == "lattice")
     return kilonova::run_lattice_report(std::vector<std::string>(argv + 2, argv + argc));
   if (argc >= 2 && std::string(argv[1]) == "eos")
@@ -143,17 +145,11 @@ int run(int argc, char** argv, int ranks) {
   }
   if (!cl.restart.empty() && cl.command != "run")
     throw kilonova::InputError("--restart: only for 'kilonova run'");
-  // Until the driver decomposes the particles (docs/parallel.md), K ranks
-  // would each run the whole problem and write the same files at once.
-  if (ranks > 1)
-    throw kilonova::InputError(fmt::format(
-        "run: started on {} MPI ranks, but runs are not yet distributed; start one process "
-        "(threads: OMP_NUM_THREADS); see docs/parallel.md",
-        ranks));
   try {
     kilonova::run_simulation(params, kilonova::RunOptions{cl.quiet, cl.restart});
   } catch (const kilonova::StoppedBySignal& stop) {
-    fmt::print(stderr, "kilonova: {}; {}\n", stop.what(), how_to_continue(cl, stop));
+    if (rank == 0)
+      fmt::print(stderr, "kilonova: {}; {}\n", stop.what(), how_to_continue(cl, stop, ranks));
     return 128 + stop.signal;
   }
   return 0;
@@ -170,12 +166,15 @@ int main(int argc, char** argv) {
     ranks = world.size(), rank = world.rank();
   }
   try {
-    return run(argc, argv, ranks);
+    return run(argc, argv, ranks, rank);
   } catch (const kilonova::InputError& e) {
     if (rank == 0) fmt::print(stderr, "kilonova: error: {}\n", e.what());
     return kilonova::exit_code_input_error;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "kilonova: run failed: {}\n", e.what());
+    fmt::print(stderr, "kilonova: run failed{}: {}\n",
+               ranks > 1 ? fmt::format(" on rank {}", rank) : "", e.what());
+    // The other ranks may be waiting for this one in a collective.
+    if (ranks > 1) kilonova::Communicator().abort(1);
     return 1;
   }
 }

@@ -31,11 +31,24 @@ Vec<D> mirrored(Vec<D> v, std::uint8_t flip) {
   return v;
 }
 
+// A ghost's id: its source's with the mirror axes in bits 60-62, so that
+// (key, id) orders ghosts as totally as particles.
+inline std::uint64_t ghost_id(std::uint64_t source_id, std::uint8_t flip) {
+  return source_id | std::uint64_t{flip} << 60;
+}
+
+struct LocalMaximum {
+  double operator()(double value) const { return value; }
+};
+
 // Appends the mirror ghosts of every reflecting face; `margin` scales the
 // reach (1.25 by default; larger after a density solve outgrew it).
-template <int D>
+// `global_max` turns a face's reach over the particles held here into the
+// reach over all of them (a distributed run holds a part of the particles).
+template <int D, class GlobalMax = LocalMaximum>
 GhostReach add_mirror_ghosts(Particles<D>& p, const Box<D>& box, const BoundaryConfig& config,
-                             double kernel_support, double margin = 1.25) {
+                             double kernel_support, double margin = 1.25,
+                             GlobalMax global_max = {}) {
   GhostReach out;
   for (int axis = 0; axis < D; ++axis) {
     for (int side : {lower, upper}) {
@@ -46,6 +59,7 @@ GhostReach add_mirror_ghosts(Particles<D>& p, const Box<D>& box, const BoundaryC
         const double own = margin * kernel_support * p.h[a];
         if (distance_to_face(p.x[a], box, axis, side) < own) reach = std::max(reach, own);
       }
+      reach = global_max(reach);
       out.reach[axis][side] = reach;
       for (std::size_t a = 0; a < n; ++a) {
         if (distance_to_face(p.x[a], box, axis, side) >= reach) continue;
@@ -54,13 +68,14 @@ GhostReach add_mirror_ghosts(Particles<D>& p, const Box<D>& box, const BoundaryC
         const std::size_t s = p.source_of(static_cast<std::uint32_t>(a));
         p.x[g] = p.x[a];
         p.x[g][axis] = side == lower ? -p.x[a][axis] : 2.0 * box.length[axis] - p.x[a][axis];
-        p.ghost_flip[g] = static_cast<std::uint8_t>(p.ghost_flip[a] | (1u << axis));
+        const unsigned mirrors = p.ghost_flip[a] & ~unsigned{Particles<D>::halo_copy};
+        p.ghost_flip[g] = static_cast<std::uint8_t>(mirrors | (1u << axis));
         p.ghost_source[g] = static_cast<std::uint32_t>(s);
         p.v[g] = mirrored(p.v[s], p.ghost_flip[g]);
         p.m[g] = p.m[s], p.h[g] = p.h[s], p.rho[g] = p.rho[s], p.u[g] = p.u[s];
         p.omega[g] = p.omega[s];
         p.P[g] = p.P[s], p.cs[g] = p.cs[s];
-        p.id[g] = 0;
+        p.id[g] = ghost_id(p.id[s], p.ghost_flip[g]);
         p.frozen[g] = 1;
       }
     }
@@ -93,7 +108,7 @@ template <int D>
 void refresh_ghosts(Particles<D>& p, std::vector<Vec<D>>& velocity, std::vector<double>& u) {
 #pragma omp parallel for
   for (std::size_t g = 0; g < p.size(); ++g) {
-    if (!p.is_ghost(g)) continue;
+    if (!p.is_ghost(g) || p.is_halo_copy(g)) continue;  // halo copies: refreshed by their rank
     const std::size_t s = p.ghost_source[g];
     p.h[g] = p.h[s], p.rho[g] = p.rho[s], p.omega[g] = p.omega[s];
     velocity[g] = mirrored(velocity[s], p.ghost_flip[g]);

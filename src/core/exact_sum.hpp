@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
 
 namespace kilonova {
 
@@ -46,7 +47,8 @@ class ExactSum {
     limbs_[limb + 1] += with_sign(low >> limb_bits);
     limbs_[limb + 2] += with_sign(high);
     // Each limb takes terms below 2^32: carry before 2^31 of them can overflow it.
-    if (++pending_ == (std::uint32_t{1} << 30)) [[unlikely]] normalise();
+    if (++pending_ == (std::uint32_t{1} << 30)) [[unlikely]]
+      normalise();
   }
 
   ExactSum& operator+=(const ExactSum& other) {
@@ -114,7 +116,7 @@ class ExactSum {
 // out[k] with item i's term of sum k, or returns false to leave the item out.
 // The totals do not depend on the thread count (nor on the merge order).
 template <std::size_t K, class Terms>
-std::array<double, K> exact_sums(std::size_t n, Terms&& terms) {
+std::array<ExactSum, K> exact_partial_sums(std::size_t n, Terms&& terms) {
   std::array<ExactSum, K> total;
 #pragma omp parallel
   {
@@ -127,6 +129,13 @@ std::array<double, K> exact_sums(std::size_t n, Terms&& terms) {
 #pragma omp critical(kilonova_exact_sums)
     for (std::size_t k = 0; k < K; ++k) total[k] += partial[k];
   }
+  return total;
+}
+
+// The same sums as doubles.
+template <std::size_t K, class Terms>
+std::array<double, K> exact_sums(std::size_t n, Terms&& terms) {
+  const std::array<ExactSum, K> total = exact_partial_sums<K>(n, std::forward<Terms>(terms));
   std::array<double, K> out;
   for (std::size_t k = 0; k < K; ++k) out[k] = total[k].value();
   return out;

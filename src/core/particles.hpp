@@ -2,7 +2,6 @@
 // Particle storage, structure of arrays: one array per field, indexed by the
 // particle's current slot (slots are permuted to follow a space-filling curve).
 #include <cstdint>
-#include <numeric>
 #include <vector>
 
 #include "core/vec.hpp"
@@ -30,12 +29,18 @@ struct Particles {
   std::vector<std::uint8_t> frozen;  // 1: not evolved (frozen layer, or mirror ghost)
   // Mirror ghosts of reflecting walls: bit i of ghost_flip set = mirrored along
   // axis i (0 for a real particle); ghost_source = slot of the real particle.
+  // A distributed run's halo copies (particles of other ranks) carry
+  // halo_copy in ghost_flip and are their own source: like ghosts they are
+  // neighbours only, and their frozen flag is that of the original.
   std::vector<std::uint8_t> ghost_flip;
   std::vector<std::uint32_t> ghost_source;
   // Block time steps: the particle's time bin (step = interval / 2^bin) and its
   // current step on the integer timeline, [step_begin, step_begin + step_length).
   std::vector<std::uint8_t> bin;
   std::vector<std::uint64_t> step_begin, step_length;
+  // Work of the particle's last force evaluation (its neighbour count): the
+  // weight a distributed run balances its ranks by.
+  std::vector<float> cost;
   // Special-relativistic scheme only (empty in Newtonian runs, so they pay
   // nothing): computing-frame baryon density N (m is then the baryon number
   // nu and rho the rest-frame density n), canonical momentum S and energy
@@ -53,7 +58,12 @@ struct Particles {
     for_each_field([n](auto& field) { field.resize(n); });
   }
 
+  static constexpr std::uint8_t halo_copy = 0x80;
+
   bool is_ghost(std::size_t a) const { return ghost_flip[a] != 0; }
+  bool is_halo_copy(std::size_t a) const { return (ghost_flip[a] & halo_copy) != 0; }
+  // Integrated here: a particle of this rank (no ghost, no halo copy), not frozen.
+  bool evolved(std::size_t a) const { return !frozen[a] && ghost_flip[a] == 0; }
 
   // The real particle a slot stands for: itself, or a ghost's source.
   std::uint32_t source_of(std::uint32_t a) const { return is_ghost(a) ? ghost_source[a] : a; }
@@ -68,7 +78,8 @@ struct Particles {
     std::vector<std::uint32_t> new_slot(order.size());
     for (std::size_t i = 0; i < order.size(); ++i)
       new_slot[order[i]] = static_cast<std::uint32_t>(i);
-    for (auto& source : ghost_source) source = new_slot[source];
+    for (std::size_t i = 0; i < order.size(); ++i)
+      if (ghost_flip[i]) ghost_source[i] = new_slot[ghost_source[i]];  // real ones: unused
   }
 
   // Keeps the slots for which keep(slot) is true, in order.
@@ -86,7 +97,9 @@ struct Particles {
 
   // Particles evolved by the integrator (neither frozen nor ghosts).
   std::size_t count_active() const {
-    return size() - std::accumulate(frozen.begin(), frozen.end(), std::size_t{0});
+    std::size_t n = 0;
+    for (std::size_t a = 0; a < size(); ++a) n += evolved(a);
+    return n;
   }
 
  private:
@@ -94,7 +107,7 @@ struct Particles {
   void for_each_field(F&& f) {
     f(x), f(v), f(a), f(m), f(rho), f(u), f(du), f(P), f(cs), f(h), f(omega), f(vsig), f(divv),
         f(pressure_term), f(id), f(frozen), f(ghost_flip), f(ghost_source), f(bin), f(step_begin),
-        f(step_length);
+        f(step_length), f(cost);
     if (relativistic) f(N), f(S), f(epsilon), f(depsilon), f(thermal_rate), f(lorentz), f(enthalpy);
   }
 };
@@ -105,7 +118,7 @@ std::vector<std::uint32_t> evolved_particles(const Particles<D>& p) {
   std::vector<std::uint32_t> list;
   list.reserve(p.size());
   for (std::size_t a = 0; a < p.size(); ++a)
-    if (!p.frozen[a]) list.push_back(static_cast<std::uint32_t>(a));
+    if (p.evolved(a)) list.push_back(static_cast<std::uint32_t>(a));
   return list;
 }
 

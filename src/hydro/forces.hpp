@@ -237,7 +237,7 @@ double global_time_step(const Particles<D>& p, double cfl, double force_factor) 
   double dt = HUGE_VAL;
 #pragma omp parallel for reduction(min : dt)
   for (std::size_t a = 0; a < p.size(); ++a)
-    if (!p.frozen[a])
+    if (p.evolved(a))
       dt = std::min(dt, particle_time_step(p.h[a], p.vsig[a], norm(p.a[a]), cfl, force_factor));
   return dt;
 }

@@ -34,6 +34,8 @@
 #include "io/checkpoint.hpp"
 #include "io/snapshot.hpp"
 #include "kilonova/version.hpp"
+#include "parallel/domain.hpp"
+#include "parallel/exact_reduction.hpp"
 #include "problems/problem.hpp"
 #include "relativity/sr_forces.hpp"
 #include "relativity/sr_state.hpp"
@@ -59,22 +61,36 @@ struct ConservedQuantities {
 // by velocity_and_energy(slot), summed exactly: the log does not depend on the threads, the slot
 // order or (later) the split over ranks.
 template <int D, class State>
-ConservedQuantities conserved_quantities(const Particles<D>& p, State&& velocity_and_energy) {
-  const auto sums = exact_sums<7>(p.size(), [&](std::size_t a, std::array<double, 7>& t) {
-    if (p.is_ghost(a)) return false;
-    const auto [v, u] = velocity_and_energy(a);
-    const double m = p.m[a];
-    t = {m, 0.0, 0.0, 0.0, m * norm(v), 0.5 * m * norm2(v), m * u};
-    for (int i = 0; i < D; ++i) t[1 + i] = m * v[i];
-    return true;
-  });
+ConservedQuantities conserved_quantities(const Particles<D>& p, State&& velocity_and_energy,
+                                         const Communicator& comm = Communicator::single()) {
+  std::array<ExactSum, 7> partial =
+      exact_partial_sums<7>(p.size(), [&](std::size_t a, std::array<double, 7>& t) {
+        if (p.is_ghost(a)) return false;
+        const auto [v, u] = velocity_and_energy(a);
+        const double m = p.m[a];
+        t = {m, 0.0, 0.0, 0.0, m * norm(v), 0.5 * m * norm2(v), m * u};
+        for (int i = 0; i < D; ++i) t[1 + i] = m * v[i];
+        return true;
+      });
+  std::array<double, 7> sums;
+  for (std::size_t k = 0; k < 7; ++k) sums[k] = allreduce_exact(partial[k], comm).value();
   return {sums[0], {sums[1], sums[2], sums[3]}, sums[4], sums[5], sums[6]};
 }
 
 template <int D>
-ConservedQuantities conserved_quantities(const Particles<D>& p) {
-  return conserved_quantities(p, [&p](std::size_t a) { return std::pair{p.v[a], p.u[a]}; });
+ConservedQuantities conserved_quantities(const Particles<D>& p,
+                                         const Communicator& comm = Communicator::single()) {
+  return conserved_quantities(
+      p,
+      [&p](std::size_t a) {
+        return std::pair{p.v[a], p.u[a]};
+      },
+      comm);
 }
+
+// How a force evaluation ended: done, or to be redone with wider mirror
+// ghosts or a wider halo (a smoothing length outgrew them).
+enum class Evaluation { done, ghosts_outgrown, halo_outgrown };
 
 struct StepTimers {
   double tree = 0.0, density = 0.0, forces = 0.0, integrate = 0.0, io = 0.0;
@@ -101,6 +117,7 @@ class Simulation {
     mark_frozen_layers(p_, box_, boundary_, Kernel::support);
     evolved_count_ = p_.count_active();
     t_ = time_.start_time;
+    if (distributed()) start_distributed();
     if (sph_.special_relativistic) start_relativistic();
     update_forces(0.0);
     check_periodic_reach(true);
@@ -109,15 +126,21 @@ class Simulation {
 
   void run() {
     namespace fs = std::filesystem;
-    fs::create_directories(output_.directory);
-    write_text_file_atomically(output_.directory + "/used_parameters.yaml", params_.to_yaml());
+    // Rank 0 writes the text files; snapshots and checkpoints are collective.
+    if (lead()) {
+      fs::create_directories(output_.directory);
+      write_text_file_atomically(output_.directory + "/used_parameters.yaml", params_.to_yaml());
+    }
+    comm().barrier();
     if (restart_.checkpoint.empty()) {
-      log_.open(conserved_log_path(), std::ios::trunc);
-      log_ << "step,time,dt,mass,momentum_x,momentum_y,momentum_z,kinetic_energy,internal_energy,"
-              "total_energy\n";
+      if (lead()) {
+        log_.open(conserved_log_path(), std::ios::trunc);
+        log_ << "step,time,dt,mass,momentum_x,momentum_y,momentum_z,kinetic_energy,"
+                "internal_energy,total_energy\n";
+      }
       log_conserved(0.0);
       if (output_.write_initial) write_snapshot();
-    } else {
+    } else if (lead()) {
       // The log up to the checkpoint's step, the rows after it dropped.
       prepare_conserved_log_for_restart(conserved_log_path(), restart_.checkpoint, restart_.run);
       log_.open(conserved_log_path(), std::ios::app);
@@ -127,6 +150,7 @@ class Simulation {
     last_checkpoint_ = wall_start;
     startup_seconds_ = seconds_since(constructed_);
     const StepTimers timers_before_loop = timers_;
+    const CommunicationStats communication_before_loop = comm().stats();
     loop_start_ = {step_, t_, updates_, h_iterations_};  // after a restart: the checkpoint's
     std::size_t next_output = static_cast<std::size_t>(restart_.run.next_output);
     while (next_output < output_.times.size()) {
@@ -150,7 +174,7 @@ class Simulation {
         continue;
       }
       const double remaining = target - t_;
-      double dt = global_time_step(p_, time_.cfl, time_.force_factor);
+      double dt = comm().allreduce_min(global_time_step(p_, time_.cfl, time_.force_factor));
       bool lands = false;
       if (dt >= remaining) {
         dt = remaining, lands = true;
@@ -168,7 +192,7 @@ class Simulation {
       kick_drift_kick(dt);
       t_ = lands ? target : t_ + dt;
       ++step_;
-      updates_ += static_cast<double>(p_.count_active());
+      updates_ += static_cast<double>(evolved_count_);
       log_conserved(dt);
       if (lands) {
         write_snapshot();
@@ -180,11 +204,17 @@ class Simulation {
     }
     wall_seconds_ = seconds_since(wall_start);
     loop_timers_ = difference(timers_, timers_before_loop);
-    write_text_file_atomically(output_.directory + "/timings.json", timings_json());
+    loop_communication_ = comm().stats();
+    loop_communication_.seconds -= communication_before_loop.seconds;
+    loop_communication_.bytes -= communication_before_loop.bytes;
+    loop_communication_.calls -= communication_before_loop.calls;
+    const std::string timings = timings_json();  // collective
+    const std::int64_t clamped = clamped_evaluations();
+    if (!lead()) return;
+    write_text_file_atomically(output_.directory + "/timings.json", timings);
     if (!options_.quiet) print_summary();
-    if (!options_.quiet || clamped_evaluations() > 0)
-      fmt::print("EOS {}: {} evaluations clamped to its valid domain\n", eos_->name(),
-                 clamped_evaluations());
+    if (!options_.quiet || clamped > 0)
+      fmt::print("EOS {}: {} evaluations clamped to its valid domain\n", eos_->name(), clamped);
   }
 
   // Replaces the state set up by the constructor with the checkpoint's (which
@@ -200,6 +230,14 @@ class Simulation {
           params_.file(), path, restored.size(), restored.count_active(), c.run.next_output,
           real_count(), evolved_count_, output_.times.size()));
     p_ = std::move(restored);
+    if (distributed()) {
+      // Rows in the order of one process's slots: their index orders them for output
+      // until the next tree sort.
+      keys_.resize(p_.size());
+      std::iota(keys_.begin(), keys_.end(), std::uint64_t{0});
+      domain_.keep_share(p_);
+      domain_.keep_share_of(keys_);
+    }
     const RunState& r = c.run;
     t_ = r.time, step_ = r.step, snapshot_count_ = static_cast<int>(r.snapshot_count);
     const auto& q = r.initial_conserved;
@@ -209,7 +247,8 @@ class Simulation {
     h_iterations_ = r.h_iterations;
     last_force_count_ = r.last_force_count, updates_since_sort_ = r.updates_since_sort;
     // The constructor's force evaluation counted clamps of its own.
-    clamps_before_restart_ = r.eos_clamped_evaluations - eos_->clamped_evaluations();
+    clamps_before_restart_ = 0;
+    clamps_before_restart_ = r.eos_clamped_evaluations - clamped_evaluations();
     restart_ = {path, r};
     if (!time_.block_steps) return;
     block_resume_ = BlockPosition{r.block_interval_start, r.block_tick};
@@ -229,13 +268,16 @@ class Simulation {
   };
 
   // Everything restore_state needs, between two steps.
+  // Collective.
   Checkpoint save_state(std::size_t next_output, BlockPosition at = {}) const {
     Checkpoint c;
     c.code_version = version_string, c.code_commit = git_commit;
     c.dimension = D, c.kernel_name = std::string(Kernel::name);
     c.time_steps = time_.block_steps ? "block" : "global";
     c.parameters = params_.flattened();
-    c.particles = checkpoint_particles(p_);
+    Particles<D> rows;  // a distributed run's rows, gathered in the order of one process's
+    if (distributed()) rows = rows_in_serial_order(p_, keys_, comm(), RowsTo::first_rank);
+    c.particles = checkpoint_particles(distributed() ? rows : p_);
     RunState& r = c.run;
     r.time = t_, r.step = step_, r.snapshot_count = snapshot_count_;
     r.next_output = static_cast<long>(next_output);
@@ -247,21 +289,42 @@ class Simulation {
     r.h_iterations = h_iterations_;
     r.last_force_count = last_force_count_, r.updates_since_sort = updates_since_sort_;
     r.eos_clamped_evaluations = clamped_evaluations();
-    r.conserved_log_bytes = std::filesystem::file_size(conserved_log_path());
+    r.conserved_log_bytes = lead() ? std::filesystem::file_size(conserved_log_path()) : 0;
+    comm().broadcast(r.conserved_log_bytes);
     r.block_interval_start = at.interval_start, r.block_tick = at.now;
     if (time_.block_steps && !has_mirror_walls()) c.tree_keys = keys_;
     return c;
   }
 
   const Particles<D>& particles() const { return p_; }
+  // Real particles on all ranks (collective).
   std::size_t real_count() const {
-    return p_.size() -
-           static_cast<std::size_t>(std::count_if(p_.ghost_flip.begin(), p_.ghost_flip.end(),
-                                                  [](std::uint8_t f) { return f != 0; }));
+    const auto local = static_cast<std::uint64_t>(std::count_if(
+        p_.ghost_flip.begin(), p_.ghost_flip.end(), [](std::uint8_t f) { return f == 0; }));
+    return static_cast<std::size_t>(comm().allreduce_sum(local));
   }
   double time() const { return t_; }
 
  private:
+  const Communicator& comm() const { return domain_.comm(); }
+  bool distributed() const { return domain_.distributed(); }
+  bool lead() const { return comm().rank() == 0; }  // writes the text files and prints
+
+  // More than one rank: every rank set up the same initial conditions and
+  // keeps a share; the first tree build moves them to their owners.
+  void start_distributed() {
+    if (time_.block_steps)
+      params_.fail("TimeIntegration", "time_steps",
+                   fmt::format("must be global on more than one MPI rank (block steps are not "
+                               "distributed yet; started on {} ranks)",
+                               comm().size()));
+    if (sph_.special_relativistic)
+      params_.fail("SPH", "scheme",
+                   fmt::format("special_relativistic runs on one MPI rank only (started on {})",
+                               comm().size()));
+    domain_.keep_share(p_);
+  }
+
   static double seconds_since(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
@@ -273,8 +336,9 @@ class Simulation {
         std::find(output_.times.begin(), output_.times.end(), output_time) - output_.times.begin());
   }
 
+  // Over all ranks (collective).
   std::int64_t clamped_evaluations() const {
-    return clamps_before_restart_ + eos_->clamped_evaluations();
+    return clamps_before_restart_ + comm().allreduce_sum(long{eos_->clamped_evaluations()});
   }
 
   // Called between steps: a checkpoint when the wall-clock interval has
@@ -284,9 +348,12 @@ class Simulation {
   // force partners of the last evaluation, which checkpoints do not hold.
   void checkpoint_if_requested(std::size_t next_output, std::optional<BlockPosition> at = {}) {
     if (time_.block_steps && !at) return;
-    const int signal = stop_signal_received();
-    const bool due = output_.checkpoint_wall_interval > 0.0 &&
-                     seconds_since(last_checkpoint_) >= output_.checkpoint_wall_interval;
+    // Decided together: a signal may reach the ranks in different steps, and
+    // the clocks differ.
+    const int signal = static_cast<int>(comm().allreduce_max(long{stop_signal_received()}));
+    const bool due =
+        output_.checkpoint_wall_interval > 0.0 &&
+        comm().allreduce_max(seconds_since(last_checkpoint_)) >= output_.checkpoint_wall_interval;
     const bool stopping = time_.stop_after_steps > 0 && step_ >= time_.stop_after_steps;
     if (!signal && !due && !stopping) return;
     const std::string path = write_checkpoint(next_output, at.value_or(BlockPosition{}));
@@ -299,7 +366,9 @@ class Simulation {
   std::string write_checkpoint(std::size_t next_output, BlockPosition at) {
     const auto start = std::chrono::steady_clock::now();
     const std::string path = output_.checkpoint_path();
-    kilonova::write_checkpoint(path, save_state(next_output, at));
+    const Checkpoint checkpoint = save_state(next_output, at);
+    if (lead()) kilonova::write_checkpoint(path, checkpoint);
+    comm().barrier();
     last_checkpoint_ = std::chrono::steady_clock::now();
     timers_.io += seconds_since(start);
     return path;
@@ -307,12 +376,24 @@ class Simulation {
 
   // Replaces the mirror ghosts, keeps particles in Morton order (memory
   // locality) and rebuilds the tree.
+  // A distributed run first rebalances the ranks and fetches the halo, and
+  // sorts in the key frame of all ranks' particles, so that each rank holds
+  // its particles in the relative order of one process's.
   void rebuild_tree(double ghost_margin) {
     const auto start = std::chrono::steady_clock::now();
-    remove_ghosts(p_);
-    ghost_reach_ = add_mirror_ghosts(p_, box_, boundary_, Kernel::support, ghost_margin);
-    const auto order = Octree<D>::morton_order(p_.x, keys_, &p_.id);
+    remove_ghosts(p_);  // and halo copies
+    std::optional<typename Octree<D>::KeyFrame> frame;
+    if (distributed()) {
+      domain_.forget_halo();
+      domain_.balance(p_);
+      domain_.add_halo(p_, box_, Kernel::support, halo_margin_);
+    }
+    ghost_reach_ = add_mirror_ghosts(p_, box_, boundary_, Kernel::support, ghost_margin,
+                                     [this](double reach) { return comm().allreduce_max(reach); });
+    if (distributed()) frame = global_key_frame(p_.x, comm());
+    const auto order = Octree<D>::morton_order(p_.x, keys_, &p_.id, frame);
     p_.permute(order);
+    domain_.after_permute(order);
     tree_.build(p_.x, keys_, box_);
     timers_.tree += seconds_since(start);
   }
@@ -331,14 +412,24 @@ class Simulation {
   }
 
   // Calls attempt(ghost_margin, first) (tree, prediction, evaluation) until it
-  // succeeds, widening the mirror ghosts each time a kernel outgrew them.
+  // succeeds, widening the mirror ghosts or the halo each time a kernel
+  // outgrew them. The halo starts from halo_margin_base each time.
   template <class Attempt>
   void with_ghost_retries(Attempt&& attempt) {
     double margin = 1.25;
+    halo_margin_ = halo_margin_base;
+    int ghost_retries = 0, halo_retries = 0;
     for (int k = 0;; ++k) {
-      if (attempt(margin, k == 0)) return;
-      if (k == 5) throw std::runtime_error("smoothing lengths outgrew the mirror ghosts of a wall");
-      margin *= 1.5;
+      const Evaluation e = attempt(margin, k == 0);
+      if (e == Evaluation::done) return;
+      if (e == Evaluation::ghosts_outgrown) {
+        if (++ghost_retries > 5)
+          throw std::runtime_error("smoothing lengths outgrew the mirror ghosts of a wall");
+        margin *= 1.5;
+      } else {
+        if (++halo_retries > 5) throw std::runtime_error("smoothing lengths outgrew the halo");
+        halo_margin_ *= 1.5;
+      }
     }
   }
 
@@ -352,14 +443,14 @@ class Simulation {
   }
 
   // Density and h, then EOS, then forces, for the given velocities and
-  // energies (ghost entries are refreshed from their sources). False if a
-  // kernel reaches beyond the ghosts of a reflecting wall.
-  bool evaluate(std::vector<Vec<D>>& velocity, std::vector<double>& u) {
+  // energies (ghost entries are refreshed from their sources). Not done if
+  // a kernel reaches beyond the ghosts of a reflecting wall or the halo.
+  Evaluation evaluate(std::vector<Vec<D>>& velocity, std::vector<double>& u) {
     return evaluate(velocity, u, evolved_particles(p_));
   }
 
-  bool evaluate(std::vector<Vec<D>>& velocity, std::vector<double>& u,
-                const std::vector<std::uint32_t>& active) {
+  Evaluation evaluate(std::vector<Vec<D>>& velocity, std::vector<double>& u,
+                      const std::vector<std::uint32_t>& active) {
     if (sph_.special_relativistic) return evaluate_relativistic(velocity, u, active);
     auto start = std::chrono::steady_clock::now();
     // With block steps the inactive neighbours' densities are summed afresh
@@ -372,6 +463,7 @@ class Simulation {
     // their density walk); partners reached only by their own kernel keep the
     // drifted density.
     tree_.update_h_max(p_.h);  // the walk records scatter partners by the tree's h_max
+    if (distributed()) h_before_solve_ = p_.h;
     DensityStats density;
     if (active.size() < evolved_count_) {
       touched_.assign(p_.size(), 0);
@@ -388,12 +480,29 @@ class Simulation {
     } else {
       density = compute_density<Kernel, D>(p_, tree_, sph_, active, {nullptr, &lists_});
     }
-    h_iterations_ += density.h_iterations;
-    outgrown_ += static_cast<double>(density.outgrown.size());
+    std::vector<std::uint32_t>& outgrown = density.outgrown;
+    if (distributed()) {
+      if (!halo_held(density, active)) {
+        p_.h = h_before_solve_;  // the retry starts from the same guesses
+        return Evaluation::halo_outgrown;
+      }
+      domain_.refresh_halo(p_);
+    }
+    std::array<double, 2> counts{static_cast<double>(density.h_iterations),
+                                 static_cast<double>(outgrown.size())};
+    comm().allreduce(std::span<double>(counts), Reduction::sum);
+    h_iterations_ += counts[0];
+    outgrown_ += counts[1];
+    if (distributed()) {
+      // Halo copies that outgrew their lists' reach, as their owners found.
+      for (const std::uint32_t a : domain_.halo_slots())
+        if (p_.h[a] > list_reach_margin * h_before_solve_[a]) outgrown.push_back(a);
+    }
     refresh_ghosts(p_, velocity, u);
-    if (!ghosts_cover_kernels(p_, box_, boundary_, ghost_reach_, Kernel::support)) return false;
+    if (!all_ranks(ghosts_cover_kernels(p_, box_, boundary_, ghost_reach_, Kernel::support)))
+      return Evaluation::ghosts_outgrown;
     tree_.update_h_max(p_.h);
-    mark_lists_missing_outgrown<Kernel, D>(p_, tree_, active, density.outgrown, lists_);
+    mark_lists_missing_outgrown<Kernel, D>(p_, tree_, active, outgrown, lists_);
     eos_->pressure_and_sound_speed(p_.rho, u, p_.P, p_.cs);
     timers_.density += seconds_since(start);
     start = std::chrono::steady_clock::now();
@@ -401,8 +510,22 @@ class Simulation {
         p_, velocity, u, tree_, sph_, active, time_.block_steps ? &paired_ : nullptr, &lists_);
     last_forces_ = forces;
     last_force_count_ = active.size();
+    for (std::size_t k = 0; k < active.size(); ++k)
+      p_.cost[active[k]] = static_cast<float>(lists_.complete(k) ? lists_.of(k).size() : 0);
     timers_.forces += seconds_since(start);
-    return true;
+    return Evaluation::done;
+  }
+
+  // Whether this evaluation's halo held every particle the h solves of all
+  // ranks searched, and every kernel they grew to (collective).
+  bool halo_held(const DensityStats& density, const std::vector<std::uint32_t>& active) const {
+    bool held = density.max_search_radius <= domain_.gather_radius();
+    for (const std::uint32_t a : active) held &= p_.h[a] <= halo_margin_ * h_before_solve_[a];
+    return all_ranks(held);
+  }
+
+  bool all_ranks(bool local) const {
+    return comm().allreduce_min(long{local}) == 1;
   }
 
   void kick_drift_kick(double dt) {
@@ -411,7 +534,7 @@ class Simulation {
     std::size_t n = p_.size();
 #pragma omp parallel for
     for (std::size_t a = 0; a < n; ++a) {
-      if (p_.frozen[a]) continue;
+      if (!p_.evolved(a)) continue;
       half_kick(a, 0.5 * dt);
       drift_particle(a, dt);
     }
@@ -424,11 +547,11 @@ class Simulation {
     long negative = 0;
 #pragma omp parallel for reduction(+ : negative)
     for (std::size_t a = 0; a < n; ++a) {
-      if (p_.frozen[a]) continue;
+      if (!p_.evolved(a)) continue;
       half_kick(a, 0.5 * dt);
       if (!(p_.u[a] > 0.0)) ++negative;
     }
-    fail_on_non_positive_energy(negative);
+    fail_on_non_positive_energy(comm().allreduce_sum(negative));
     timers_.integrate += seconds_since(kick);
   }
 
@@ -659,7 +782,8 @@ class Simulation {
   // A kernel must not reach half-way round a periodic axis: the minimum image
   // would then miss neighbours.
   void check_periodic_reach(bool at_start) const {
-    const double h_max = *std::max_element(p_.h.begin(), p_.h.end());
+    const double h_max =
+        comm().allreduce_max(p_.h.empty() ? 0.0 : *std::max_element(p_.h.begin(), p_.h.end()));
     for (int i = 0; i < D; ++i) {
       if (!box_.periodic[i] || Kernel::support * h_max < 0.5 * box_.length[i]) continue;
       const std::string message = fmt::format(
@@ -678,7 +802,7 @@ class Simulation {
   // The logged totals; the relativistic scheme's are per baryon (sr_state.hpp).
   ConservedQuantities totals() const {
     return sph_.special_relativistic ? relativistic_totals<D, ConservedQuantities>(p_)
-                                     : conserved_quantities(p_);
+                                     : conserved_quantities(p_, comm());
   }
 
   // Block steps: inactive particles are mid-step, so their velocities and
@@ -690,6 +814,7 @@ class Simulation {
   }
 
   void write_conserved_row(double dt, const ConservedQuantities& c) {
+    if (!lead()) return;
     log_ << fmt::format(
         "{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", step_, t_,
         dt, c.mass, c.momentum[0], c.momentum[1], c.momentum[2], c.kinetic, c.internal, c.total());
@@ -706,16 +831,20 @@ class Simulation {
     s.kernel_support = Kernel::support;
     s.parameters = params_.flattened();
     s.units = read_units(params_);
+    // A distributed run's rows, gathered in the order of one process's slots.
+    Particles<D> gathered;
+    if (distributed()) gathered = rows_in_serial_order(p_, keys_, comm(), RowsTo::first_rank);
+    const Particles<D>& rows = distributed() ? gathered : p_;
     // Real particles only: ghosts are rebuilt from them.
-    for (std::size_t a = 0; a < p_.size(); ++a) {
-      if (p_.is_ghost(a)) continue;
+    for (std::size_t a = 0; a < rows.size(); ++a) {
+      if (rows.is_ghost(a)) continue;
       for (int i = 0; i < 3; ++i) {
-        s.coordinates.push_back(i < D ? p_.x[a][i] : 0.0);
-        s.velocities.push_back(i < D ? p_.v[a][i] : 0.0);
+        s.coordinates.push_back(i < D ? rows.x[a][i] : 0.0);
+        s.velocities.push_back(i < D ? rows.v[a][i] : 0.0);
       }
-      s.masses.push_back(p_.m[a]), s.density.push_back(p_.rho[a]);
-      s.internal_energy.push_back(p_.u[a]), s.smoothing_length.push_back(p_.h[a]);
-      s.ids.push_back(p_.id[a]), s.frozen.push_back(p_.frozen[a]);
+      s.masses.push_back(rows.m[a]), s.density.push_back(rows.rho[a]);
+      s.internal_energy.push_back(rows.u[a]), s.smoothing_length.push_back(rows.h[a]);
+      s.ids.push_back(rows.id[a]), s.frozen.push_back(rows.frozen[a]);
     }
     // P and c_s of the synchronised state (the force evaluation used predicted u).
     s.pressure.resize(s.size()), s.sound_speed.resize(s.size());
@@ -723,8 +852,10 @@ class Simulation {
       add_relativistic_fields(s);
     else
       eos_->pressure_and_sound_speed(s.density, s.internal_energy, s.pressure, s.sound_speed);
-    kilonova::write_snapshot(
-        fmt::format("{}/snapshot_{:04d}.hdf5", output_.directory, snapshot_count_++), s);
+    const std::string path =
+        fmt::format("{}/snapshot_{:04d}.hdf5", output_.directory, snapshot_count_++);
+    if (lead()) kilonova::write_snapshot(path, s);
+    comm().barrier();
     timers_.io += seconds_since(start);
   }
 
@@ -739,12 +870,14 @@ class Simulation {
 
   void print_status(double dt, std::chrono::steady_clock::time_point wall_start, std::size_t active,
                     const ConservedQuantities& c) const {
+    const std::size_t real = real_count();  // collective
+    if (!lead()) return;
     const double wall = seconds_since(wall_start);
     // Progress of this process's loop (a restarted run began at the checkpoint's time).
     const double done = (t_ - loop_start_.time) / (time_.end_time - loop_start_.time);
     fmt::print(
         "step {:6d}  t {:.6e}  dt {:.3e}  active {}/{}  wall {:.2f}s  ETA {:.1f}s  dE/E {:+.2e}\n",
-        step_, t_, dt, active, real_count(), wall, done > 0 ? wall * (1.0 - done) / done : 0.0,
+        step_, t_, dt, active, real, wall, done > 0 ? wall * (1.0 - done) / done : 0.0,
         (c.total() - initial_.total()) / initial_.total());
   }
 
@@ -754,12 +887,31 @@ class Simulation {
   }
 
   // Where the step loop's time went, for bench/: everything after the
-  // initial force evaluation, which counts as start-up.
+  // initial force evaluation, which counts as start-up. Collective: phase
+  // times are the slowest rank's, communication is summed over ranks
+  // (bytes) or the slowest rank's (seconds, waiting included).
   std::string timings_json() const {
     const double updates = loop_updates();
+    StepTimers phases = loop_timers_;
+    std::array<double, 9> slowest{
+        phases.tree,      phases.density,   phases.forces,
+        phases.integrate, phases.io,        loop_communication_.seconds,
+        wall_seconds_,    startup_seconds_, static_cast<double>(peak_resident_bytes())};
+    comm().allreduce(std::span<double>(slowest), Reduction::max);
+    phases = {slowest[0], slowest[1], slowest[2], slowest[3], slowest[4]};
+    const auto bytes = comm().allreduce_sum(loop_communication_.bytes);
+    const auto all_rss = comm().allreduce_sum(static_cast<std::uint64_t>(peak_resident_bytes()));
+    const long min_neighbours = comm().allreduce_min(long{last_forces_.min_neighbours});
+    const long max_neighbours = comm().allreduce_max(long{last_forces_.max_neighbours});
+    const double interactions =
+        comm().allreduce_sum(static_cast<double>(last_forces_.interactions));
+    const double force_count = comm().allreduce_sum(static_cast<double>(last_force_count_));
+    const long steps = step_ - loop_start_.step;
+    const double wall = slowest[6], io = slowest[4];
+    const double compute = std::max(1e-12, wall - io);
     return fmt::format(
         "{{\n  \"dimension\": {},\n  \"kernel\": \"{}\",\n  \"particles\": {},\n"
-        "  \"threads\": {},\n  \"time_steps\": \"{}\",\n  \"first_step\": {},\n"
+        "  \"ranks\": {},\n  \"threads\": {},\n  \"time_steps\": \"{}\",\n  \"first_step\": {},\n"
         "  \"steps\": {},\n"
         "  \"particle_updates\": {:.0f},\n  \"woken_by_limiter\": {},\n"
         "  \"outgrown_neighbour_lists\": {:.0f},\n"
@@ -769,16 +921,15 @@ class Simulation {
         "{:.6f}, \"integration\": {:.6f}, \"io\": {:.6f}}},\n"
         "  \"h_iterations_per_particle_step\": {:.4f},\n"
         "  \"neighbours\": {{\"min\": {}, \"max\": {}, \"mean\": {:.2f}}},\n"
-        "  \"peak_rss_bytes\": {}\n}}\n",
-        D, Kernel::name, p_.count_active(), omp_get_max_threads(),
-        time_.block_steps ? "block" : "global", loop_start_.step, step_ - loop_start_.step, updates,
-        woken_, outgrown_, wall_seconds_, startup_seconds_,
-        updates > 0.0 ? updates / compute_seconds() : 0.0, loop_timers_.tree, loop_timers_.density,
-        loop_timers_.forces, loop_timers_.integrate, loop_timers_.io,
-        loop_h_iterations() / std::max(1.0, updates), last_forces_.min_neighbours,
-        last_forces_.max_neighbours,
-        static_cast<double>(last_forces_.interactions) / std::max<double>(1, last_force_count_),
-        peak_resident_bytes());
+        "  \"communication\": {{\"seconds\": {:.6f}, \"bytes\": {}, \"bytes_per_step\": {:.0f}}},\n"
+        "  \"peak_rss_bytes\": {},\n  \"peak_rss_bytes_all_ranks\": {}\n}}\n",
+        D, Kernel::name, evolved_count_, comm().size(), omp_get_max_threads(),
+        time_.block_steps ? "block" : "global", loop_start_.step, steps, updates, woken_, outgrown_,
+        wall, slowest[7], updates > 0.0 ? updates / compute : 0.0, phases.tree, phases.density,
+        phases.forces, phases.integrate, phases.io, loop_h_iterations() / std::max(1.0, updates),
+        min_neighbours, max_neighbours, interactions / std::max(1.0, force_count), slowest[5],
+        bytes, static_cast<double>(bytes) / static_cast<double>(std::max(1L, steps)),
+        static_cast<long>(slowest[8]), all_rss);
   }
 
   // Peak resident memory of this process image: VmHWM from /proc (Linux), as
@@ -862,8 +1013,8 @@ class Simulation {
     return p_.lorentz[a] * p_.enthalpy[a];
   }
 
-  bool evaluate_relativistic(std::vector<Vec<D>>& velocity, std::vector<double>& u,
-                             const std::vector<std::uint32_t>& active) {
+  Evaluation evaluate_relativistic(std::vector<Vec<D>>& velocity, std::vector<double>& u,
+                                   const std::vector<std::uint32_t>& active) {
     auto start = std::chrono::steady_clock::now();
     h_iterations_ += compute_density<Kernel, D>(p_, tree_, sph_, active).h_iterations;
     for (std::uint32_t a : active) p_.N[a] = p_.rho[a];
@@ -874,7 +1025,7 @@ class Simulation {
     last_forces_ = compute_sr_forces<Kernel, D>(p_, velocity, tree_, sph_, active);
     last_force_count_ = active.size();
     timers_.forces += seconds_since(start);
-    return true;
+    return Evaluation::done;
   }
 
   // Kicks S by dS/dt, and epsilon by the dissipative rate plus the pressure
@@ -948,6 +1099,12 @@ class Simulation {
     s.scheme_fields = {std::move(N), std::move(gamma), std::move(S), std::move(epsilon)};
   }
 
+  // The halo holds support x margin x h around a rank's particles; the
+  // margin starts here at every evaluation and widens if an h solve outgrew
+  // it (halo_held).
+  static constexpr double halo_margin_base = 1.3;
+
+  Domain<D> domain_{Communicator::current()};
   const Parameters& params_;
   RunOptions options_;
   SphConfig sph_;
@@ -967,6 +1124,9 @@ class Simulation {
   std::vector<Vec<D>> v_centred_;      // relativistic: velocities centred on a kick
   std::vector<double> pressure_work_;  // relativistic: pressure part of d(epsilon)/dt
   std::vector<int> new_bins_;
+  double halo_margin_ = halo_margin_base;
+  std::vector<double> h_before_solve_;  // distributed: h of every slot before the solve
+  CommunicationStats loop_communication_;
   ConservedQuantities last_conserved_;
   double updates_ = 0.0;  // particle updates in the step loop
   // Where this process's step loop began (rates in timings.json count from it).

@@ -1,6 +1,7 @@
 #include "parallel/communicator.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <climits>
 #include <cstring>
 #include <stdexcept>
@@ -102,11 +103,47 @@ Communicator Communicator::single() {
   return Communicator(false);
 }
 
+Communicator Communicator::current() {
+#ifdef KILONOVA_HAVE_MPI
+  int initialised = 0, finalised = 0;
+  MPI_Initialized(&initialised);
+  MPI_Finalized(&finalised);
+  if (initialised && !finalised) return Communicator(true);
+#endif
+  return Communicator(false);
+}
+
+// Adds one call's wall time and bytes sent to the communicator's stats.
+class CommunicationTimer {
+ public:
+  CommunicationTimer(const Communicator& comm, std::size_t bytes)
+      : stats_(comm.stats_), start_(std::chrono::steady_clock::now()) {
+    stats_.bytes += comm.world_ && comm.size_ > 1 ? bytes : 0;
+    ++stats_.calls;
+  }
+  ~CommunicationTimer() {
+    stats_.seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+  CommunicationTimer(const CommunicationTimer&) = delete;
+  CommunicationTimer& operator=(const CommunicationTimer&) = delete;
+
+ private:
+  CommunicationStats& stats_;
+  std::chrono::steady_clock::time_point start_;
+};
+
 Communicator::Communicator(bool world) : world_(world) {
 #ifdef KILONOVA_HAVE_MPI
   if (!world_) return;
   check(MPI_Comm_rank(MPI_COMM_WORLD, &rank_), "Comm_rank");
   check(MPI_Comm_size(MPI_COMM_WORLD, &size_), "Comm_size");
+#endif
+}
+
+void Communicator::abort([[maybe_unused]] int exit_code) const {
+#ifdef KILONOVA_HAVE_MPI
+  if (world_ && size_ > 1) MPI_Abort(MPI_COMM_WORLD, exit_code);
 #endif
 }
 
@@ -146,22 +183,28 @@ void reduce_values(bool world, std::span<T> values, [[maybe_unused]] Reduction o
 }  // namespace
 
 double Communicator::allreduce(double value, Reduction op) const {
+  const CommunicationTimer timer(*this, sizeof value);
   return reduce_value(world_, value, op);
 }
 long Communicator::allreduce(long value, Reduction op) const {
+  const CommunicationTimer timer(*this, sizeof value);
   return reduce_value(world_, value, op);
 }
 std::uint64_t Communicator::allreduce(std::uint64_t value, Reduction op) const {
+  const CommunicationTimer timer(*this, sizeof value);
   return reduce_value(world_, value, op);
 }
 void Communicator::allreduce(std::span<double> values, Reduction op) const {
+  const CommunicationTimer timer(*this, values.size_bytes());
   reduce_values(world_, values, op);
 }
 void Communicator::allreduce(std::span<std::uint64_t> values, Reduction op) const {
+  const CommunicationTimer timer(*this, values.size_bytes());
   reduce_values(world_, values, op);
 }
 
 void Communicator::allgather_bytes(const void* value, std::size_t bytes, void* out) const {
+  const CommunicationTimer timer(*this, bytes * static_cast<std::size_t>(size_ - 1));
 #ifdef KILONOVA_HAVE_MPI
   if (world_) {
     const RecordType type(bytes);
@@ -176,6 +219,7 @@ std::vector<std::size_t> Communicator::exchange_counts(
     const std::vector<std::size_t>& send_counts) const {
   if (send_counts.size() != static_cast<std::size_t>(size_))
     throw std::invalid_argument("alltoallv: need one bucket per rank");
+  const CommunicationTimer timer(*this, sizeof(std::uint64_t) * (send_counts.size() - 1));
 #ifdef KILONOVA_HAVE_MPI
   if (world_) {
     std::vector<std::uint64_t> send(send_counts.begin(), send_counts.end()), recv(send.size());
@@ -191,6 +235,10 @@ void Communicator::alltoallv_bytes(const void* send, const std::vector<std::size
                                    void* recv,
                                    [[maybe_unused]] const std::vector<std::size_t>& recv_counts,
                                    std::size_t record_size) const {
+  std::size_t to_others = 0;
+  for (std::size_t r = 0; r < send_counts.size(); ++r)
+    if (static_cast<int>(r) != rank_) to_others += send_counts[r] * record_size;
+  const CommunicationTimer timer(*this, to_others);
 #ifdef KILONOVA_HAVE_MPI
   if (world_) {
     // Displacements are int too, so the running totals must fit as well.
@@ -221,6 +269,8 @@ void Communicator::alltoallv_bytes(const void* send, const std::vector<std::size
 void Communicator::broadcast_bytes([[maybe_unused]] void* data, [[maybe_unused]] std::size_t count,
                                    [[maybe_unused]] std::size_t record_size, int root) const {
   if (root < 0 || root >= size_) throw std::invalid_argument("broadcast: no such root rank");
+  const CommunicationTimer timer(
+      *this, rank_ == root ? count * record_size * static_cast<std::size_t>(size_ - 1) : 0);
 #ifdef KILONOVA_HAVE_MPI
   if (world_ && count > 0) {
     const RecordType type(record_size);

@@ -28,12 +28,29 @@ class MpiSession {
 
 enum class Reduction { min, max, sum };
 
+// What a communicator's collectives cost this rank: wall time inside MPI
+// calls (waiting for slower ranks included) and bytes sent to other ranks.
+struct CommunicationStats {
+  double seconds = 0.0;
+  std::uint64_t bytes = 0;
+  std::uint64_t calls = 0;
+};
+
 class Communicator {
  public:
   // MPI_COMM_WORLD (after MpiSession); a single rank without MPI.
   Communicator();
   // One rank, no MPI calls, in either build.
   static Communicator single();
+  // MPI_COMM_WORLD if MPI is initialised (and not yet finalised), else single().
+  static Communicator current();
+
+  // Counted over this object's calls (copies count on their own).
+  const CommunicationStats& stats() const { return stats_; }
+
+  // Ends every rank's process (MPI_Abort): for a failure on one rank while
+  // the others may wait in a collective. Without MPI, returns.
+  void abort(int exit_code) const;
 
   int rank() const { return rank_; }
   int size() const { return size_; }
@@ -106,6 +123,7 @@ class Communicator {
 
  private:
   explicit Communicator(bool world);
+  friend class CommunicationTimer;
 
   // Byte-level cores (communicator.cpp). Counts are in records of
   // record_size bytes; MPI carries them as a contiguous type of that size,
@@ -119,6 +137,7 @@ class Communicator {
   void broadcast_bytes(void* data, std::size_t count, std::size_t record_size, int root) const;
 
   bool world_ = false;  // false: a single rank, no MPI calls
+  mutable CommunicationStats stats_;
   int rank_ = 0, size_ = 1;
 };
 

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include "core/box.hpp"
@@ -29,25 +31,50 @@ class Octree {
     std::uint32_t child_count = 0;
   };
 
-  // Order in which the particles must be stored for build(): sorted by Morton key
-  // within the bounding cube of the positions. Ties are broken by `ids` if
-  // given (an order that depends only on the particles, not on how they were
-  // stored before: a rank's domain sorts like the whole run), and otherwise
-  // keep their order.
-  static std::vector<std::uint32_t> morton_order(const std::vector<Vec<D>>& x,
-                                                 std::vector<std::uint64_t>& keys_out,
-                                                 const std::vector<std::uint64_t>* ids = nullptr) {
-    const std::size_t n = x.size();
-    Vec<D> lo, hi;
-    for (int i = 0; i < D; ++i) lo[i] = hi[i] = n ? x[0][i] : 0.0;
-    for (const auto& p : x)
-      for (int i = 0; i < D; ++i) lo[i] = std::min(lo[i], p[i]), hi[i] = std::max(hi[i], p[i]);
+  // The cube [lo, lo + size)^D that Morton keys are taken in.
+  struct KeyFrame {
+    Vec<D> lo{};
+    double size = 1.0;
+  };
+
+  // The bounding cube of positions with corners lo and hi (slightly enlarged,
+  // so that the largest coordinate stays inside).
+  static KeyFrame bounding_frame(const Vec<D>& lo, const Vec<D>& hi) {
     double size = 0.0;
     for (int i = 0; i < D; ++i) size = std::max(size, hi[i] - lo[i]);
-    size = size > 0.0 ? size * (1.0 + 1e-12) : 1.0;
+    return {lo, size > 0.0 ? size * (1.0 + 1e-12) : 1.0};
+  }
 
+  // Corners of the positions' bounding box (lo > hi when there are none).
+  static std::pair<Vec<D>, Vec<D>> bounding_box(const std::vector<Vec<D>>& x) {
+    Vec<D> lo, hi;
+    for (int i = 0; i < D; ++i) lo[i] = HUGE_VAL, hi[i] = -HUGE_VAL;
+    for (const auto& p : x)
+      for (int i = 0; i < D; ++i) lo[i] = std::min(lo[i], p[i]), hi[i] = std::max(hi[i], p[i]);
+    return {lo, hi};
+  }
+
+  // Order in which the particles must be stored for build(): sorted by Morton key
+  // within `frame` (by default the bounding cube of the positions; a
+  // distributed run passes that of all ranks' positions). Ties are broken by
+  // `ids` if given (an order that depends only on the particles, not on how
+  // they were stored before: a rank's domain sorts like the whole run), and
+  // otherwise keep their order.
+  static std::vector<std::uint32_t> morton_order(const std::vector<Vec<D>>& x,
+                                                 std::vector<std::uint64_t>& keys_out,
+                                                 const std::vector<std::uint64_t>* ids = nullptr,
+                                                 std::optional<KeyFrame> frame = {}) {
+    const std::size_t n = x.size();
+    if (!frame) {
+      if (n == 0)
+        frame = KeyFrame{};
+      else {
+        const auto [lo, hi] = bounding_box(x);
+        frame = bounding_frame(lo, hi);
+      }
+    }
     std::vector<std::uint64_t> keys(n);
-    for (std::size_t i = 0; i < n; ++i) keys[i] = morton_key<D>(x[i], lo, size);
+    for (std::size_t i = 0; i < n; ++i) keys[i] = morton_key<D>(x[i], frame->lo, frame->size);
     std::vector<std::uint32_t> order(n);
     std::iota(order.begin(), order.end(), 0u);
     std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {

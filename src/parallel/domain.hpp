@@ -1,0 +1,258 @@
+#pragma once
+// A distributed run's particles: which rank owns which (cost-balanced cuts
+// of the Morton curve, renewed before every tree build), the halo copies of
+// other ranks' particles a rank's sums need, and their refresh after the h
+// solve. See docs/parallel.md.
+#include <algorithm>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/box.hpp"
+#include "core/particles.hpp"
+#include "parallel/communicator.hpp"
+#include "parallel/decomposition.hpp"
+#include "parallel/halo.hpp"
+#include "tree/morton.hpp"
+#include "tree/octree.hpp"
+
+namespace kilonova {
+
+// Every per-particle field of Particles<D> (the ghost bookkeeping aside), as
+// one trivially copyable record, with the key it is sorted or routed by.
+template <int D>
+struct ParticleRecord {
+  std::uint64_t key = 0, id = 0;
+  Vec<D> x, v, a, S;
+  double m, rho, u, du, P, cs, h, omega, vsig, divv, pressure_term;
+  double N, epsilon, depsilon, thermal_rate, lorentz, enthalpy;
+  std::uint64_t step_begin, step_length;
+  float cost;
+  std::uint8_t frozen, bin;
+};
+
+template <int D>
+ParticleRecord<D> pack_particle(const Particles<D>& p, std::size_t a, std::uint64_t key) {
+  ParticleRecord<D> r{};
+  r.key = key, r.id = p.id[a];
+  r.x = p.x[a], r.v = p.v[a], r.a = p.a[a];
+  r.m = p.m[a], r.rho = p.rho[a], r.u = p.u[a], r.du = p.du[a], r.P = p.P[a], r.cs = p.cs[a];
+  r.h = p.h[a], r.omega = p.omega[a], r.vsig = p.vsig[a], r.divv = p.divv[a];
+  r.pressure_term = p.pressure_term[a];
+  if (p.relativistic) {
+    r.S = p.S[a], r.N = p.N[a], r.epsilon = p.epsilon[a], r.depsilon = p.depsilon[a];
+    r.thermal_rate = p.thermal_rate[a], r.lorentz = p.lorentz[a], r.enthalpy = p.enthalpy[a];
+  }
+  r.step_begin = p.step_begin[a], r.step_length = p.step_length[a];
+  r.cost = p.cost[a], r.frozen = p.frozen[a], r.bin = p.bin[a];
+  return r;
+}
+
+// Stores r in slot a as a real particle of this rank.
+template <int D>
+void unpack_particle(Particles<D>& p, std::size_t a, const ParticleRecord<D>& r) {
+  p.id[a] = r.id;
+  p.x[a] = r.x, p.v[a] = r.v, p.a[a] = r.a;
+  p.m[a] = r.m, p.rho[a] = r.rho, p.u[a] = r.u, p.du[a] = r.du, p.P[a] = r.P, p.cs[a] = r.cs;
+  p.h[a] = r.h, p.omega[a] = r.omega, p.vsig[a] = r.vsig, p.divv[a] = r.divv;
+  p.pressure_term[a] = r.pressure_term;
+  if (p.relativistic) {
+    p.S[a] = r.S, p.N[a] = r.N, p.epsilon[a] = r.epsilon, p.depsilon[a] = r.depsilon;
+    p.thermal_rate[a] = r.thermal_rate, p.lorentz[a] = r.lorentz, p.enthalpy[a] = r.enthalpy;
+  }
+  p.step_begin[a] = r.step_begin, p.step_length[a] = r.step_length;
+  p.cost[a] = r.cost, p.frozen[a] = r.frozen, p.bin[a] = r.bin;
+  p.ghost_flip[a] = 0, p.ghost_source[a] = 0;
+}
+
+// Appends the records as real particles.
+template <int D>
+void append_particles(Particles<D>& p, std::span<const ParticleRecord<D>> records) {
+  const std::size_t first = p.size();
+  p.resize(first + records.size());
+  for (std::size_t i = 0; i < records.size(); ++i) unpack_particle(p, first + i, records[i]);
+}
+
+// The bounding box of every rank's positions (collective): corners lo, hi.
+template <int D>
+std::pair<Vec<D>, Vec<D>> global_bounding_box(const std::vector<Vec<D>>& x,
+                                              const Communicator& comm) {
+  auto [lo, hi] = Octree<D>::bounding_box(x);
+  std::array<double, 2 * D> corners;  // -hi, so that one min reduction does both
+  for (int i = 0; i < D; ++i) corners[i] = lo[i], corners[D + i] = -hi[i];
+  comm.allreduce(std::span<double>(corners), Reduction::min);
+  for (int i = 0; i < D; ++i) lo[i] = corners[i], hi[i] = -corners[D + i];
+  return {lo, hi};
+}
+
+// Keys of the positions in the bounding cube of all ranks' positions
+// (collective): the frame every rank's tree sorts in, as one process would.
+template <int D>
+typename Octree<D>::KeyFrame global_key_frame(const std::vector<Vec<D>>& x,
+                                              const Communicator& comm) {
+  const auto [lo, hi] = global_bounding_box(x, comm);
+  for (int i = 0; i < D; ++i)
+    if (!(lo[i] <= hi[i])) return {};  // no particles anywhere
+  return Octree<D>::bounding_frame(lo, hi);
+}
+
+// Particles of a distributed run, as seen by one rank.
+template <int D>
+class Domain {
+ public:
+  explicit Domain(Communicator comm) : comm_(comm) {}
+
+  const Communicator& comm() const { return comm_; }
+  bool distributed() const { return comm_.size() > 1; }
+
+  // Of particles every rank holds identically (the initial conditions, a
+  // checkpoint read whole), keeps this rank's even share of the slots; the
+  // next balance() moves them to their owners.
+  void keep_share(Particles<D>& p) const {
+    const auto [begin, end] = share(p.size());
+    p.compact([&](std::size_t a) { return a >= begin && a < end; });
+  }
+
+  // The same share of a per-slot vector.
+  template <class T>
+  void keep_share_of(std::vector<T>& values) const {
+    const auto [begin, end] = share(values.size());
+    values.erase(values.begin() + static_cast<std::ptrdiff_t>(end), values.end());
+    values.erase(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(begin));
+  }
+
+  // This rank's even share [begin, end) of n items.
+  std::pair<std::size_t, std::size_t> share(std::size_t n) const {
+    const std::size_t k = static_cast<std::size_t>(comm_.size());
+    const std::size_t r = static_cast<std::size_t>(comm_.rank());
+    return {n * r / k, n * (r + 1) / k};
+  }
+
+  // Moves every particle to the rank that owns its stretch of the Morton
+  // curve, the stretches cut so that each rank carries the same measured
+  // cost (p.cost, plus one per particle). p must hold only this rank's real
+  // particles; those that stay keep their slots, arrivals are appended.
+  // Collective.
+  void balance(Particles<D>& p) {
+    const auto frame = global_key_frame(p.x, comm_);
+    std::vector<std::uint64_t> keys(p.size());
+    std::vector<double> costs(p.size());
+    for (std::size_t a = 0; a < p.size(); ++a) {
+      keys[a] = morton_key<D>(p.x[a], frame.lo, frame.size);
+      costs[a] = 1.0 + static_cast<double>(p.cost[a]);
+    }
+    const std::vector<std::uint64_t> splitters = choose_splitters(keys, costs, comm_);
+    std::vector<std::vector<ParticleRecord<D>>> leaving(static_cast<std::size_t>(comm_.size()));
+    std::vector<std::uint8_t> stays(p.size());
+    for (std::size_t a = 0; a < p.size(); ++a) {
+      const int owner = owner_of(keys[a], splitters);
+      stays[a] = owner == comm_.rank();
+      if (!stays[a])
+        leaving[static_cast<std::size_t>(owner)].push_back(pack_particle(p, a, keys[a]));
+    }
+    const std::vector<ParticleRecord<D>> arriving = comm_.alltoallv(leaving);
+    p.compact([&](std::size_t a) { return stays[a] != 0; });
+    append_particles<D>(p, arriving);
+  }
+
+  // Appends copies of the other ranks' particles within reach of this rank's
+  // (halo_send_lists: support x margin x h, gather and scatter), marked as
+  // halo copies. p must hold only this rank's real particles. Collective.
+  void add_halo(Particles<D>& p, const Box<D>& box, double support, double margin) {
+    const std::size_t owned = p.size();
+    send_slots_ = halo_send_lists<D>(p.x, p.h, box, HaloReach{support, margin}, comm_);
+    double max_h = 0.0;
+    for (std::size_t a = 0; a < owned; ++a) max_h = std::max(max_h, p.h[a]);
+    gather_radius_ = support * margin * max_h;
+    std::vector<std::vector<ParticleRecord<D>>> buckets(send_slots_.size());
+    for (std::size_t r = 0; r < send_slots_.size(); ++r)
+      for (const std::uint32_t a : send_slots_[r]) buckets[r].push_back(pack_particle(p, a, 0));
+    const std::vector<ParticleRecord<D>> halo = comm_.alltoallv(buckets);
+    append_particles<D>(p, halo);
+    received_slots_.resize(halo.size());
+    for (std::size_t i = 0; i < halo.size(); ++i) {
+      const std::size_t a = owned + i;
+      p.ghost_flip[a] = Particles<D>::halo_copy;
+      p.ghost_source[a] = static_cast<std::uint32_t>(a);
+      received_slots_[i] = static_cast<std::uint32_t>(a);
+    }
+  }
+
+  // Every particle within this distance of one of this rank's particles is
+  // held here (since the last add_halo).
+  double gather_radius() const { return gather_radius_; }
+
+  // The slots moved (Particles::permute(order)): follow them.
+  void after_permute(const std::vector<std::uint32_t>& order) {
+    std::vector<std::uint32_t> new_slot(order.size());
+    for (std::size_t i = 0; i < order.size(); ++i)
+      new_slot[order[i]] = static_cast<std::uint32_t>(i);
+    for (auto& list : send_slots_)
+      for (std::uint32_t& a : list) a = new_slot[a];
+    for (std::uint32_t& a : received_slots_) a = new_slot[a];
+  }
+
+  // The halo copies are gone (ghosts removed): nothing to refresh.
+  void forget_halo() {
+    for (auto& list : send_slots_) list.clear();
+    received_slots_.clear();
+  }
+
+  // Copies the owners' h, rho and Omega (the h solve's results) onto their
+  // halo copies. Collective.
+  void refresh_halo(Particles<D>& p) const {
+    struct Solved {
+      double h, rho, omega;
+    };
+    std::vector<std::vector<Solved>> buckets(send_slots_.size());
+    for (std::size_t r = 0; r < send_slots_.size(); ++r)
+      for (const std::uint32_t a : send_slots_[r])
+        buckets[r].push_back({p.h[a], p.rho[a], p.omega[a]});
+    const std::vector<Solved> solved = comm_.alltoallv(buckets);
+    for (std::size_t i = 0; i < solved.size(); ++i) {
+      const std::uint32_t a = received_slots_[i];
+      p.h[a] = solved[i].h, p.rho[a] = solved[i].rho, p.omega[a] = solved[i].omega;
+    }
+  }
+
+  // The slots of the halo copies (arrival order).
+  const std::vector<std::uint32_t>& halo_slots() const { return received_slots_; }
+
+ private:
+  Communicator comm_;
+  std::vector<std::vector<std::uint32_t>> send_slots_;  // per rank: own slots it holds copies of
+  std::vector<std::uint32_t> received_slots_;           // halo copies, in arrival order
+  double gather_radius_ = 0.0;
+};
+
+// Where rows_in_serial_order puts the rows: consecutive blocks over all
+// ranks, or all of them on rank 0.
+enum class RowsTo { all_ranks, first_rank };
+
+// The real particles of p in the order of one process's slots (by key, id:
+// `keys` per slot, from the last tree sort), cut into consecutive blocks
+// over the ranks (collective): what this rank writes of a snapshot or a
+// checkpoint, at its offset. Ghosts and halo copies are left out.
+template <int D>
+Particles<D> rows_in_serial_order(const Particles<D>& p, const std::vector<std::uint64_t>& keys,
+                                  const Communicator& comm, RowsTo to = RowsTo::all_ranks) {
+  std::vector<ParticleRecord<D>> records;
+  std::vector<std::uint64_t> row_keys;
+  for (std::size_t a = 0; a < p.size(); ++a) {
+    if (p.is_ghost(a)) continue;
+    records.push_back(pack_particle(p, a, keys[a]));
+    row_keys.push_back(keys[a]);
+  }
+  const std::vector<double> counts(records.size(), 1.0);
+  std::vector<std::uint64_t> splitters = choose_splitters(row_keys, counts, comm);
+  if (to == RowsTo::first_rank)
+    std::fill(splitters.begin() + 1, splitters.end() - 1, splitters.back());
+  const std::vector<ParticleRecord<D>> rows =
+      exchange_to_owners<ParticleRecord<D>>(records, splitters, comm);
+  Particles<D> out;
+  out.relativistic = p.relativistic;
+  append_particles<D>(out, rows);
+  return out;
+}
+
+}  // namespace kilonova
