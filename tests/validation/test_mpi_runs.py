@@ -1,0 +1,135 @@
+"""Distributed runs (issue 7): `mpirun -np K kilonova run` must give the bytes
+of one process. Every PartType0 dataset of the last snapshot and the whole
+conserved-quantity log are compared byte for byte against one rank on one
+thread, for 1-4 ranks (oversubscribed on CI's 2 cores) and 1 or 2 threads,
+on the 1D Sod tube (frozen ends), a 2D Sedov blast (periodic) and 3D Sedov
+blasts (periodic, and the octant with reflecting walls); a run stopped on K
+ranks continues on another number of ranks to the same bytes; what is not
+distributed yet is refused with one line."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+
+import h5py
+import pytest
+
+from conftest import ENGINE, PROBLEMS
+
+MPIRUN = shutil.which("mpirun")
+pytestmark = pytest.mark.skipif(MPIRUN is None, reason="no mpirun (MPI not installed)")
+
+# Short versions of the shipped problems: enough steps for particles to cross
+# rank boundaries and for the decomposition to move.
+CASES = {
+    "sod_1d": ("sod.yaml", ["TimeIntegration:end_time=0.04", "Output:times=[0.02]"]),
+    "sedov_2d": ("sedov2d.yaml", ["Problem:particles_per_side=40",
+                                  "TimeIntegration:end_time=0.02", "Output:times=[0.01]"]),
+    "sedov_3d": ("sedov3d.yaml", ["Problem:particles_per_side=16",
+                                  "TimeIntegration:end_time=0.01", "Output:times=[0.005]"]),
+    "sedov_octant_walls": ("sedov_octant.yaml", ["Problem:particles_per_side=10",
+                                                 "TimeIntegration:end_time=0.01",
+                                                 "Output:times=[0.005]"]),
+}
+LAYOUTS = [(1, 2), (2, 1), (2, 2), (3, 1), (4, 1)]  # (ranks, threads) besides (1, 1)
+
+
+def mpi_run(ranks, threads, problem, directory, overrides=(), extra=(), check=True, timeout=600):
+    environment = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+                       OMP_NUM_THREADS=str(threads))
+    command = [MPIRUN, "--oversubscribe", "-np", str(ranks), str(ENGINE), "run",
+               str(PROBLEMS / problem), "-P", f"Output:directory={directory}", "--quiet"]
+    for item in overrides:
+        command += ["-P", item]
+    result = subprocess.run(command + list(extra), capture_output=True, text=True,
+                            timeout=timeout, env=environment)
+    if check and result.returncode != 0:
+        pytest.fail(f"{' '.join(command)} exited {result.returncode}:\n{result.stdout[-2000:]}\n"
+                    f"{result.stderr[-2000:]}")
+    return result
+
+
+def particle_bytes(path):
+    """Every PartType0 dataset of a snapshot as raw bytes (dtype and shape included)."""
+    with h5py.File(path, "r") as f:
+        group = f["PartType0"]
+        return {name: (group[name].dtype.str, group[name].shape, group[name][...].tobytes())
+                for name in group}
+
+
+def last_snapshot(directory):
+    return sorted(directory.glob("snapshot_*.hdf5"))[-1]
+
+
+def assert_same_run(reference, other):
+    ref_snapshots = sorted(p.name for p in reference.glob("snapshot_*.hdf5"))
+    assert ref_snapshots == sorted(p.name for p in other.glob("snapshot_*.hdf5"))
+    for name in ref_snapshots:
+        expected, got = particle_bytes(reference / name), particle_bytes(other / name)
+        assert expected.keys() == got.keys()
+        differing = [key for key in expected if expected[key] != got[key]]
+        assert not differing, f"{name}: datasets differ from one process's: {differing}"
+    assert (reference / "conserved.csv").read_bytes() == (other / "conserved.csv").read_bytes()
+
+
+@pytest.fixture(scope="module")
+def reference_runs(tmp_path_factory):
+    cache = {}
+
+    def get(case):
+        if case not in cache:
+            problem, overrides = CASES[case]
+            directory = tmp_path_factory.mktemp(f"{case}_1x1")
+            mpi_run(1, 1, problem, directory, overrides)
+            cache[case] = directory
+        return cache[case]
+
+    return get
+
+
+@pytest.mark.parametrize("ranks,threads", LAYOUTS, ids=[f"{r}ranks_{t}threads" for r, t in LAYOUTS])
+@pytest.mark.parametrize("case", list(CASES))
+def test_snapshots_are_bitwise_those_of_one_process(case, ranks, threads, reference_runs,
+                                                    tmp_path):
+    problem, overrides = CASES[case]
+    mpi_run(ranks, threads, problem, tmp_path, overrides)
+    assert_same_run(reference_runs(case), tmp_path)
+
+
+def test_timings_report_ranks_and_communication(reference_runs, tmp_path):
+    import json
+    problem, overrides = CASES["sedov_2d"]
+    mpi_run(2, 1, problem, tmp_path, overrides)
+    timings = json.loads((tmp_path / "timings.json").read_text())
+    single = json.loads((reference_runs("sedov_2d") / "timings.json").read_text())
+    assert timings["ranks"] == 2 and single["ranks"] == 1
+    assert timings["particles"] == single["particles"]
+    assert timings["particle_updates"] == single["particle_updates"]
+    assert timings["communication"]["bytes"] > 0 and single["communication"]["bytes"] == 0
+    assert timings["communication"]["seconds"] > 0
+
+
+@pytest.mark.parametrize("first,second", [(2, 3), (3, 1)])
+def test_restart_on_another_number_of_ranks_continues_bitwise(first, second, reference_runs,
+                                                              tmp_path):
+    problem, overrides = CASES["sedov_2d"]
+    mpi_run(first, 1, problem, tmp_path, [*overrides, "TimeIntegration:stop_after_steps=9"])
+    checkpoint = tmp_path / "checkpoint.hdf5"
+    assert checkpoint.exists()
+    mpi_run(second, 1, problem, tmp_path, overrides, extra=["--restart", str(checkpoint)])
+    assert_same_run(reference_runs("sedov_2d"), tmp_path)
+
+
+@pytest.mark.parametrize("override,key", [("TimeIntegration:time_steps=block", "time_steps"),
+                                          ("SPH:scheme=special_relativistic", "scheme")])
+def test_what_is_not_distributed_yet_is_refused_with_one_line(override, key, tmp_path):
+    problem = "srshock1d.yaml" if "relativistic" in override else "sod.yaml"
+    out = tmp_path / "out"
+    result = mpi_run(2, 1, problem, out, [override], check=False, timeout=120)
+    assert result.returncode == 2, result.stderr
+    errors = [line for line in result.stderr.splitlines() if line.startswith("kilonova: error:")]
+    assert len(errors) == 1, result.stderr  # rank 0 only
+    assert key in errors[0] and "2 ranks" in errors[0] or "(started on 2)" in errors[0], errors[0]
+    assert not list(out.glob("snapshot_*")), "no snapshot may be written"
