@@ -318,10 +318,6 @@ class Simulation {
                    fmt::format("must be global on more than one MPI rank (block steps are not "
                                "distributed yet; started on {} ranks)",
                                comm().size()));
-    if (sph_.special_relativistic)
-      params_.fail("SPH", "scheme",
-                   fmt::format("special_relativistic runs on one MPI rank only (started on {})",
-                               comm().size()));
     domain_.keep_share(p_);
   }
 
@@ -463,7 +459,7 @@ class Simulation {
     // their density walk); partners reached only by their own kernel keep the
     // drifted density.
     tree_.update_h_max(p_.h);  // the walk records scatter partners by the tree's h_max
-    if (distributed()) h_before_solve_ = p_.h;
+    if (distributed()) save_before_solve();
     DensityStats density;
     if (active.size() < evolved_count_) {
       touched_.assign(p_.size(), 0);
@@ -481,18 +477,8 @@ class Simulation {
       density = compute_density<Kernel, D>(p_, tree_, sph_, active, {nullptr, &lists_});
     }
     std::vector<std::uint32_t>& outgrown = density.outgrown;
-    if (distributed()) {
-      if (!halo_held(density, active)) {
-        p_.h = h_before_solve_;  // the retry starts from the same guesses
-        return Evaluation::halo_outgrown;
-      }
-      domain_.refresh_halo(p_);
-    }
-    std::array<double, 2> counts{static_cast<double>(density.h_iterations),
-                                 static_cast<double>(outgrown.size())};
-    comm().allreduce(std::span<double>(counts), Reduction::sum);
-    h_iterations_ += counts[0];
-    outgrown_ += counts[1];
+    if (!solved_within_halo(density, active)) return Evaluation::halo_outgrown;
+    count_solves(density);
     if (distributed()) {
       // Halo copies that outgrew their lists' reach, as their owners found.
       for (const std::uint32_t a : domain_.halo_slots())
@@ -514,6 +500,33 @@ class Simulation {
       p_.cost[active[k]] = static_cast<float>(lists_.complete(k) ? lists_.of(k).size() : 0);
     timers_.forces += seconds_since(start);
     return Evaluation::done;
+  }
+
+  // Distributed: whether the h solves of every rank stayed within its halo
+  // (then the halo copies get their owners' solutions); if not, h is
+  // restored for a retry with a wider halo (collective).
+  bool solved_within_halo(const DensityStats& density, const std::vector<std::uint32_t>& active) {
+    if (!distributed()) return true;
+    if (!halo_held(density, active)) {
+      // The retry starts from the same state.
+      p_.h = h_before_solve_, p_.rho = rho_before_solve_, p_.omega = omega_before_solve_;
+      return false;
+    }
+    domain_.refresh_halo(p_);
+    return true;
+  }
+
+  void save_before_solve() {
+    h_before_solve_ = p_.h, rho_before_solve_ = p_.rho, omega_before_solve_ = p_.omega;
+  }
+
+  // Adds a solve's h iterations and outgrown lists, over all ranks.
+  void count_solves(const DensityStats& density) {
+    std::array<double, 2> counts{static_cast<double>(density.h_iterations),
+                                 static_cast<double>(density.outgrown.size())};
+    comm().allreduce(std::span<double>(counts), Reduction::sum);
+    h_iterations_ += counts[0];
+    outgrown_ += counts[1];
   }
 
   // Whether this evaluation's halo held every particle the h solves of all
@@ -801,7 +814,7 @@ class Simulation {
 
   // The logged totals; the relativistic scheme's are per baryon (sr_state.hpp).
   ConservedQuantities totals() const {
-    return sph_.special_relativistic ? relativistic_totals<D, ConservedQuantities>(p_)
+    return sph_.special_relativistic ? relativistic_totals<D, ConservedQuantities>(p_, comm())
                                      : conserved_quantities(p_, comm());
   }
 
@@ -849,7 +862,7 @@ class Simulation {
     // P and c_s of the synchronised state (the force evaluation used predicted u).
     s.pressure.resize(s.size()), s.sound_speed.resize(s.size());
     if (sph_.special_relativistic)
-      add_relativistic_fields(s);
+      add_relativistic_fields(s, rows);
     else
       eos_->pressure_and_sound_speed(s.density, s.internal_energy, s.pressure, s.sound_speed);
     const std::string path =
@@ -986,10 +999,30 @@ class Simulation {
                      "special_relativistic; allowed: periodic, frozen, open");
     p_.relativistic = true;
     p_.resize(p_.size());
-    rebuild_tree(1.25);
-    const std::vector<double> prescribed_rho = p_.rho, prescribed_u = p_.u;
-    h_iterations_ += compute_density<Kernel, D>(p_, tree_, sph_).h_iterations;
+    const std::vector<std::uint32_t>* active = nullptr;
+    std::vector<std::uint32_t> evolved;
+    std::vector<double> prescribed_rho, prescribed_u;
+    with_ghost_retries([&](double margin, bool) {
+      rebuild_tree(margin);
+      evolved = evolved_particles(p_);
+      active = &evolved;
+      prescribed_rho = p_.rho, prescribed_u = p_.u;
+      if (distributed()) save_before_solve();
+      const DensityStats density = compute_density<Kernel, D>(p_, tree_, sph_, *active);
+      if (!solved_within_halo(density, *active)) return Evaluation::halo_outgrown;
+      count_solves(density);
+      return Evaluation::done;
+    });
     initialise_relativistic_state(p_, prescribed_rho, prescribed_u, *eos_);
+  }
+
+  // `list` and, in a distributed run, the halo copies of evolved particles.
+  std::vector<std::uint32_t> with_evolved_halo_copies(
+      const std::vector<std::uint32_t>& list) const {
+    std::vector<std::uint32_t> out = list;
+    for (const std::uint32_t a : domain_.halo_slots())
+      if (!p_.frozen[a]) out.push_back(a);
+    return out;
   }
 
   // S and epsilon half_dt ahead: epsilon gains v_bar.dS (v_bar the
@@ -1016,9 +1049,15 @@ class Simulation {
   Evaluation evaluate_relativistic(std::vector<Vec<D>>& velocity, std::vector<double>& u,
                                    const std::vector<std::uint32_t>& active) {
     auto start = std::chrono::steady_clock::now();
-    h_iterations_ += compute_density<Kernel, D>(p_, tree_, sph_, active).h_iterations;
-    for (std::uint32_t a : active) p_.N[a] = p_.rho[a];
-    recover_primitives(p_, S_predicted_, epsilon_predicted_, *eos_, active, velocity, u, t_);
+    if (distributed()) save_before_solve();
+    const DensityStats density = compute_density<Kernel, D>(p_, tree_, sph_, active);
+    if (!solved_within_halo(density, active)) return Evaluation::halo_outgrown;
+    count_solves(density);
+    // Halo copies are recovered here as their owners recover them (the
+    // same N, S, epsilon and first guess of P): the forces read their v and P.
+    const std::vector<std::uint32_t> recovered = with_evolved_halo_copies(active);
+    for (std::uint32_t a : recovered) p_.N[a] = p_.rho[a];
+    recover_primitives(p_, S_predicted_, epsilon_predicted_, *eos_, recovered, velocity, u, t_);
     tree_.update_h_max(p_.h);
     timers_.density += seconds_since(start);
     start = std::chrono::steady_clock::now();
@@ -1036,9 +1075,14 @@ class Simulation {
   void canonical_half_kick(const std::vector<std::uint32_t>& list, double half_dt) {
     v_centred_ = p_.v;
 #pragma omp parallel for
-    for (std::size_t k = 0; k < list.size(); ++k) {
-      const std::uint32_t a = list[k];
-      p_.S[a] += p_.a[a] * half_dt;
+    for (std::size_t k = 0; k < list.size(); ++k) p_.S[list[k]] += p_.a[list[k]] * half_dt;
+    // The pressure work reads the partners' centred velocities: halo copies
+    // take their owners' kicked S (and the v, gamma w it is centred with).
+    if (distributed()) domain_.refresh_halo_copies(p_);
+    const std::vector<std::uint32_t> centred = with_evolved_halo_copies(list);
+#pragma omp parallel for
+    for (std::size_t k = 0; k < centred.size(); ++k) {
+      const std::uint32_t a = centred[k];
       v_centred_[a] = (p_.v[a] + p_.S[a] * (1.0 / momentum_per_velocity(a))) * 0.5;
     }
     sr_pressure_work<Kernel, D>(p_, v_centred_, tree_, sph_, list, pressure_work_);
@@ -1073,7 +1117,7 @@ class Simulation {
   }
 
   // P and the relativistic c_s as recovered, and the scheme's own datasets.
-  void add_relativistic_fields(SnapshotData& s) const {
+  void add_relativistic_fields(SnapshotData& s, const Particles<D>& rows) const {
     s.scheme = "special_relativistic";
     SchemeField N{
         "ComputingFrameDensity", "Computing-frame baryon density N = gamma n", 1, {0, -3, 0}, {}};
@@ -1089,12 +1133,12 @@ class Simulation {
                         {0, 0, 0},
                         {}};
     std::size_t k = 0;
-    for (std::size_t a = 0; a < p_.size(); ++a) {
-      if (p_.is_ghost(a)) continue;
-      s.pressure[k] = p_.P[a], s.sound_speed[k] = p_.cs[a], ++k;
-      N.values.push_back(p_.N[a]), gamma.values.push_back(p_.lorentz[a]);
-      for (int i = 0; i < 3; ++i) S.values.push_back(i < D ? p_.S[a][i] : 0.0);
-      epsilon.values.push_back(p_.epsilon[a]);
+    for (std::size_t a = 0; a < rows.size(); ++a) {
+      if (rows.is_ghost(a)) continue;
+      s.pressure[k] = rows.P[a], s.sound_speed[k] = rows.cs[a], ++k;
+      N.values.push_back(rows.N[a]), gamma.values.push_back(rows.lorentz[a]);
+      for (int i = 0; i < 3; ++i) S.values.push_back(i < D ? rows.S[a][i] : 0.0);
+      epsilon.values.push_back(rows.epsilon[a]);
     }
     s.scheme_fields = {std::move(N), std::move(gamma), std::move(S), std::move(epsilon)};
   }
@@ -1125,7 +1169,8 @@ class Simulation {
   std::vector<double> pressure_work_;  // relativistic: pressure part of d(epsilon)/dt
   std::vector<int> new_bins_;
   double halo_margin_ = halo_margin_base;
-  std::vector<double> h_before_solve_;  // distributed: h of every slot before the solve
+  // Distributed: the solve's inputs of every slot, for a retry.
+  std::vector<double> h_before_solve_, rho_before_solve_, omega_before_solve_;
   CommunicationStats loop_communication_;
   ConservedQuantities last_conserved_;
   double updates_ = 0.0;  // particle updates in the step loop

@@ -164,17 +164,12 @@ class Domain {
     double max_h = 0.0;
     for (std::size_t a = 0; a < owned; ++a) max_h = std::max(max_h, p.h[a]);
     gather_radius_ = support * margin * max_h;
-    std::vector<std::vector<ParticleRecord<D>>> buckets(send_slots_.size());
-    for (std::size_t r = 0; r < send_slots_.size(); ++r)
-      for (const std::uint32_t a : send_slots_[r]) buckets[r].push_back(pack_particle(p, a, 0));
-    const std::vector<ParticleRecord<D>> halo = comm_.alltoallv(buckets);
+    const std::vector<ParticleRecord<D>> halo = records_for_halo_copies(p);
     append_particles<D>(p, halo);
     received_slots_.resize(halo.size());
     for (std::size_t i = 0; i < halo.size(); ++i) {
-      const std::size_t a = owned + i;
-      p.ghost_flip[a] = Particles<D>::halo_copy;
-      p.ghost_source[a] = static_cast<std::uint32_t>(a);
-      received_slots_[i] = static_cast<std::uint32_t>(a);
+      received_slots_[i] = static_cast<std::uint32_t>(owned + i);
+      mark_halo_copy(p, received_slots_[i]);
     }
   }
 
@@ -215,10 +210,34 @@ class Domain {
     }
   }
 
+  // Copies every field of the owners' particles onto their halo copies
+  // (the copies keep their slots and marks). Collective.
+  void refresh_halo_copies(Particles<D>& p) const {
+    const std::vector<ParticleRecord<D>> copies = records_for_halo_copies(p);
+    for (std::size_t i = 0; i < copies.size(); ++i) {
+      unpack_particle(p, received_slots_[i], copies[i]);
+      mark_halo_copy(p, received_slots_[i]);
+    }
+  }
+
   // The slots of the halo copies (arrival order).
   const std::vector<std::uint32_t>& halo_slots() const { return received_slots_; }
 
  private:
+  // Sends every rank the records of the particles it holds copies of;
+  // returns those of this rank's copies, in arrival order.
+  std::vector<ParticleRecord<D>> records_for_halo_copies(const Particles<D>& p) const {
+    std::vector<std::vector<ParticleRecord<D>>> buckets(send_slots_.size());
+    for (std::size_t r = 0; r < send_slots_.size(); ++r)
+      for (const std::uint32_t a : send_slots_[r]) buckets[r].push_back(pack_particle(p, a, 0));
+    return comm_.alltoallv(buckets);
+  }
+
+  static void mark_halo_copy(Particles<D>& p, std::uint32_t a) {
+    p.ghost_flip[a] = Particles<D>::halo_copy;
+    p.ghost_source[a] = a;  // its own source: ghost code sees a ghost of itself
+  }
+
   Communicator comm_;
   std::vector<std::vector<std::uint32_t>> send_slots_;  // per rank: own slots it holds copies of
   std::vector<std::uint32_t> received_slots_;           // halo copies, in arrival order

@@ -14,6 +14,7 @@
 #include "core/exact_sum.hpp"
 #include "core/particles.hpp"
 #include "eos/eos.hpp"
+#include "parallel/exact_reduction.hpp"
 #include "relativity/primitive_recovery.hpp"
 
 namespace kilonova {
@@ -92,14 +93,18 @@ void initialise_relativistic_state(Particles<D>& p, const std::vector<double>& p
 // energies per baryon without the rest mass: total sum nu (epsilon - 1)
 // (conserved), internal sum nu u, "kinetic" the difference.
 template <int D, class Totals>
-Totals relativistic_totals(const Particles<D>& p) {
-  const auto sums = exact_sums<7>(p.size(), [&](std::size_t a, std::array<double, 7>& t) {
-    if (p.is_ghost(a)) return false;
-    const double nu = p.m[a];
-    t = {nu, 0.0, 0.0, 0.0, nu * norm(p.S[a]), nu * p.u[a], nu * (p.epsilon[a] - 1.0)};
-    for (int i = 0; i < D; ++i) t[1 + i] = nu * p.S[a][i];
-    return true;
-  });
+Totals relativistic_totals(const Particles<D>& p,
+                           const Communicator& comm = Communicator::single()) {
+  const auto partial =
+      exact_partial_sums<7>(p.size(), [&](std::size_t a, std::array<double, 7>& t) {
+        if (p.is_ghost(a)) return false;
+        const double nu = p.m[a];
+        t = {nu, 0.0, 0.0, 0.0, nu * norm(p.S[a]), nu * p.u[a], nu * (p.epsilon[a] - 1.0)};
+        for (int i = 0; i < D; ++i) t[1 + i] = nu * p.S[a][i];
+        return true;
+      });
+  std::array<double, 7> sums;
+  for (std::size_t k = 0; k < 7; ++k) sums[k] = allreduce_exact(partial[k], comm).value();
   Totals c;
   c.mass = sums[0];
   for (int i = 0; i < 3; ++i) c.momentum[i] = sums[1 + i];

@@ -2,8 +2,9 @@
 of one process. Every PartType0 dataset of the last snapshot and the whole
 conserved-quantity log are compared byte for byte against one rank on one
 thread, for 1-4 ranks (oversubscribed on CI's 2 cores) and 1 or 2 threads,
-on the 1D Sod tube (frozen ends), a 2D Sedov blast (periodic) and 3D Sedov
-blasts (periodic, and the octant with reflecting walls); a run stopped on K
+on the 1D Sod tube (frozen ends), a 2D Sedov blast (periodic), 3D Sedov
+blasts (periodic, and the octant with reflecting walls) and the
+special-relativistic shock tube in 1D and 2D; a run stopped on K
 ranks continues on another number of ranks to the same bytes; what is not
 distributed yet is refused with one line."""
 
@@ -32,6 +33,8 @@ CASES = {
     "sedov_octant_walls": ("sedov_octant.yaml", ["Problem:particles_per_side=10",
                                                  "TimeIntegration:end_time=0.01",
                                                  "Output:times=[0.005]"]),
+    "srshock_1d": ("srshock1d.yaml", ["TimeIntegration:end_time=0.05", "Output:times=[0.025]"]),
+    "srshock_2d": ("srshock2d.yaml", ["TimeIntegration:end_time=0.01", "Output:times=[0.005]"]),
 }
 LAYOUTS = [(1, 2), (2, 1), (2, 2), (3, 1), (4, 1)]  # (ranks, threads) besides (1, 1)
 
@@ -122,14 +125,12 @@ def test_restart_on_another_number_of_ranks_continues_bitwise(first, second, ref
     assert_same_run(reference_runs("sedov_2d"), tmp_path)
 
 
-@pytest.mark.parametrize("override,key", [("TimeIntegration:time_steps=block", "time_steps"),
-                                          ("SPH:scheme=special_relativistic", "scheme")])
-def test_what_is_not_distributed_yet_is_refused_with_one_line(override, key, tmp_path):
-    problem = "srshock1d.yaml" if "relativistic" in override else "sod.yaml"
+def test_block_steps_are_refused_on_several_ranks_with_one_line(tmp_path):
     out = tmp_path / "out"
-    result = mpi_run(2, 1, problem, out, [override], check=False, timeout=120)
+    result = mpi_run(2, 1, "sod.yaml", out, ["TimeIntegration:time_steps=block"], check=False,
+                     timeout=120)
     assert result.returncode == 2, result.stderr
     errors = [line for line in result.stderr.splitlines() if line.startswith("kilonova: error:")]
     assert len(errors) == 1, result.stderr  # rank 0 only
-    assert key in errors[0] and "2 ranks" in errors[0] or "(started on 2)" in errors[0], errors[0]
-    assert not list(out.glob("snapshot_*")), "no snapshot may be written"
+    assert "time_steps" in errors[0] and "2 ranks" in errors[0], errors[0]
+    assert not out.exists(), "nothing may be written"
