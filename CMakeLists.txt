@@ -20,18 +20,24 @@ endif()
 
 find_package(OpenMP REQUIRED)
 find_package(PkgConfig REQUIRED)
-# Debian ships serial and MPI builds of HDF5 side by side; name the serial one
-# explicitly so the alternatives system cannot switch it under us.
-pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-serial)
 pkg_check_modules(YAMLCPP REQUIRED IMPORTED_TARGET yaml-cpp)
 pkg_check_modules(FMT REQUIRED IMPORTED_TARGET fmt)
 # MPI (domain decomposition and halo exchange, src/parallel/): on by default
 # when an MPI compiler wrapper is found. Without it src/parallel/ runs as a
-# single rank, so the serial build needs no MPI at all. HDF5 stays serial.
+# single rank, so the serial build needs no MPI at all.
 find_package(MPI COMPONENTS CXX QUIET)
 option(KILONOVA_MPI "Build with MPI (src/parallel/)" ${MPI_CXX_FOUND})
 if(KILONOVA_MPI AND NOT MPI_CXX_FOUND)
   message(FATAL_ERROR "KILONOVA_MPI=ON but no MPI C++ found (Debian: libopenmpi-dev)")
+endif()
+# Debian ships serial and MPI builds of HDF5 side by side; name the one we
+# want explicitly so the alternatives system cannot switch it under us. With
+# MPI, the OpenMPI build: the ranks write one snapshot or checkpoint together
+# (MPI-IO, src/io/); it writes serial files as well.
+if(KILONOVA_MPI)
+  pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-openmpi)
+else()
+  pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-serial)
 endif()
 
 execute_process(COMMAND git describe --always --dirty
@@ -50,7 +56,7 @@ target_link_libraries(kilonova_lib PUBLIC OpenMP::OpenMP_CXX PkgConfig::HDF5
                                           PkgConfig::YAMLCPP PkgConfig::FMT)
 if(KILONOVA_MPI)
   target_link_libraries(kilonova_lib PUBLIC MPI::MPI_CXX)
-  target_compile_definitions(kilonova_lib PUBLIC KILONOVA_HAVE_MPI=1)
+  target_compile_definitions(kilonova_lib PUBLIC KILONOVA_HAVE_MPI=1 KILONOVA_PARALLEL_HDF5=1)
 endif()
 
 # Helmholtz EOS: the electron-positron free-energy table is generated at build

@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-debian_packages=(build-essential cmake pkg-config libhdf5-dev libyaml-cpp-dev
+debian_packages=(build-essential cmake pkg-config libhdf5-dev libhdf5-openmpi-dev libyaml-cpp-dev
                  libfmt-dev libgtest-dev libopenmpi-dev openmpi-bin python3 python3-venv python3-pip)
 
 missing=()

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #ifdef KILONOVA_HAVE_MPI
 #include <mpi.h>
@@ -109,6 +110,13 @@ Communicator::Communicator(bool world) : world_(world) {
   check(MPI_Comm_size(MPI_COMM_WORLD, &size_), "Comm_size");
 #endif
 }
+
+#ifdef KILONOVA_HAVE_MPI
+int Communicator::fortran_handle() const {
+  static_assert(std::is_same_v<MPI_Fint, int>, "fortran_handle() returns an MPI_Fint as int");
+  return MPI_Comm_c2f(world_ ? MPI_COMM_WORLD : MPI_COMM_SELF);
+}
+#endif
 
 void Communicator::barrier() const {
 #ifdef KILONOVA_HAVE_MPI

@@ -39,6 +39,13 @@ class Communicator {
   int size() const { return size_; }
   void barrier() const;
 
+#ifdef KILONOVA_HAVE_MPI
+  // The MPI communicator (MPI_COMM_WORLD; MPI_COMM_SELF for single()) for
+  // libraries that take one, such as parallel HDF5, as its Fortran handle so
+  // that this header needs no <mpi.h>: MPI_Comm_f2c(fortran_handle()).
+  int fortran_handle() const;
+#endif
+
   double allreduce(double value, Reduction op) const;
   long allreduce(long value, Reduction op) const;
   std::uint64_t allreduce(std::uint64_t value, Reduction op) const;
