@@ -21,12 +21,13 @@ namespace {
 constexpr const char* format_name = "kilonova checkpoint";
 constexpr int format_version = 1;
 
-using hdf5::create_group, hdf5::read_attribute, hdf5::read_string_attribute, hdf5::write_attribute,
-    hdf5::write_string_attribute;
+using hdf5::create_group, hdf5::read_attribute, hdf5::read_string_attribute, hdf5::RowBlock,
+    hdf5::Rows, hdf5::write_attribute, hdf5::write_string_attribute;
 
 template <class T>
-void write_array(hid_t group, const char* name, const std::vector<T>& values, hsize_t columns) {
-  H5Dclose(hdf5::create_dataset(group, name, values, columns));
+void write_array(hid_t group, const char* name, const std::vector<T>& values, hsize_t columns,
+                 const Rows& rows) {
+  H5Dclose(hdf5::create_dataset(group, name, values, columns, rows));
 }
 
 void write_run_state(hid_t file, const RunState& r) {
@@ -79,55 +80,86 @@ RunState read_run_state(hid_t file) {
   return r;
 }
 
-void write_particles(hid_t file, const CheckpointParticles& p) {
+// Throws std::logic_error unless every array has one row per particle
+// (m.size()), and tree_keys one as well or, if `has_tree_keys` is false, none.
+void check_lengths(const Checkpoint& c, bool has_tree_keys) {
+  const CheckpointParticles& p = c.particles;
+  const std::size_t n = p.size(), d = static_cast<std::size_t>(p.dimension);
+  const auto check = [&](std::size_t values, std::size_t columns, const char* name) {
+    if (values != columns * n)
+      throw std::logic_error(std::string("checkpoint: ") + name + " has the wrong length");
+  };
+  for (const auto& [name, field] :
+       {std::pair{"Position", &p.x}, {"Velocity", &p.v}, {"Acceleration", &p.a}})
+    check(field->size(), d, name);
+  for (const auto& [name, field] : {std::pair{"Density", &p.rho},
+                                    {"InternalEnergy", &p.u},
+                                    {"InternalEnergyRate", &p.du},
+                                    {"Pressure", &p.P},
+                                    {"SoundSpeed", &p.cs},
+                                    {"SmoothingLength", &p.h},
+                                    {"GradHFactor", &p.omega},
+                                    {"SignalVelocity", &p.vsig},
+                                    {"VelocityDivergence", &p.divv}})
+    check(field->size(), 1, name);
+  for (const auto& [name, field] : {std::pair{"ParticleIDs", &p.id},
+                                    {"StepBegin", &p.step_begin},
+                                    {"StepLength", &p.step_length}})
+    check(field->size(), 1, name);
+  check(p.frozen.size(), 1, "Frozen");
+  check(p.bin.size(), 1, "TimeBin");
+  check(c.tree_keys.size(), has_tree_keys ? 1 : 0, "TreeKeys");
+}
+
+void write_particles(hid_t file, const CheckpointParticles& p, const Rows& rows) {
   hid_t group = create_group(file, "/Particles");
   const hsize_t d = static_cast<hsize_t>(p.dimension);
-  write_array(group, "Position", p.x, d);
-  write_array(group, "Velocity", p.v, d);
-  write_array(group, "Acceleration", p.a, d);
-  write_array(group, "Mass", p.m, 1);
-  write_array(group, "Density", p.rho, 1);
-  write_array(group, "InternalEnergy", p.u, 1);
-  write_array(group, "InternalEnergyRate", p.du, 1);
-  write_array(group, "Pressure", p.P, 1);
-  write_array(group, "SoundSpeed", p.cs, 1);
-  write_array(group, "SmoothingLength", p.h, 1);
-  write_array(group, "GradHFactor", p.omega, 1);
-  write_array(group, "SignalVelocity", p.vsig, 1);
-  write_array(group, "VelocityDivergence", p.divv, 1);
-  write_array(group, "ParticleIDs", p.id, 1);
-  write_array(group, "Frozen", p.frozen, 1);
-  write_array(group, "TimeBin", p.bin, 1);
-  write_array(group, "StepBegin", p.step_begin, 1);
-  write_array(group, "StepLength", p.step_length, 1);
+  write_array(group, "Position", p.x, d, rows);
+  write_array(group, "Velocity", p.v, d, rows);
+  write_array(group, "Acceleration", p.a, d, rows);
+  write_array(group, "Mass", p.m, 1, rows);
+  write_array(group, "Density", p.rho, 1, rows);
+  write_array(group, "InternalEnergy", p.u, 1, rows);
+  write_array(group, "InternalEnergyRate", p.du, 1, rows);
+  write_array(group, "Pressure", p.P, 1, rows);
+  write_array(group, "SoundSpeed", p.cs, 1, rows);
+  write_array(group, "SmoothingLength", p.h, 1, rows);
+  write_array(group, "GradHFactor", p.omega, 1, rows);
+  write_array(group, "SignalVelocity", p.vsig, 1, rows);
+  write_array(group, "VelocityDivergence", p.divv, 1, rows);
+  write_array(group, "ParticleIDs", p.id, 1, rows);
+  write_array(group, "Frozen", p.frozen, 1, rows);
+  write_array(group, "TimeBin", p.bin, 1, rows);
+  write_array(group, "StepBegin", p.step_begin, 1, rows);
+  write_array(group, "StepLength", p.step_length, 1, rows);
   H5Gclose(group);
 }
 
-CheckpointParticles read_particles(hid_t file, int dimension, std::size_t n) {
+CheckpointParticles read_particles(hid_t file, int dimension, const RowBlock& rows) {
   hid_t group = hdf5::check_id(H5Gopen2(file, "/Particles", H5P_DEFAULT), "/Particles");
   CheckpointParticles p;
   p.dimension = dimension;
   const std::size_t d = static_cast<std::size_t>(dimension);
   try {
     using hdf5::read_dataset;
-    p.x = read_dataset<double>(group, "Position", n, d);
-    p.v = read_dataset<double>(group, "Velocity", n, d);
-    p.a = read_dataset<double>(group, "Acceleration", n, d);
-    p.m = read_dataset<double>(group, "Mass", n, 1);
-    p.rho = read_dataset<double>(group, "Density", n, 1);
-    p.u = read_dataset<double>(group, "InternalEnergy", n, 1);
-    p.du = read_dataset<double>(group, "InternalEnergyRate", n, 1);
-    p.P = read_dataset<double>(group, "Pressure", n, 1);
-    p.cs = read_dataset<double>(group, "SoundSpeed", n, 1);
-    p.h = read_dataset<double>(group, "SmoothingLength", n, 1);
-    p.omega = read_dataset<double>(group, "GradHFactor", n, 1);
-    p.vsig = read_dataset<double>(group, "SignalVelocity", n, 1);
-    p.divv = read_dataset<double>(group, "VelocityDivergence", n, 1);
-    p.id = read_dataset<std::uint64_t>(group, "ParticleIDs", n, 1);
-    p.frozen = read_dataset<std::uint8_t>(group, "Frozen", n, 1);
-    p.bin = read_dataset<std::uint8_t>(group, "TimeBin", n, 1);
-    p.step_begin = read_dataset<std::uint64_t>(group, "StepBegin", n, 1);
-    p.step_length = read_dataset<std::uint64_t>(group, "StepLength", n, 1);
+    p.x = read_dataset<double>(group, "Position", rows, d);
+    p.v = read_dataset<double>(group, "Velocity", rows, d);
+    p.a = read_dataset<double>(group, "Acceleration", rows, d);
+    p.m = read_dataset<double>(group, "Mass", rows, 1);
+    p.rho = read_dataset<double>(group, "Density", rows, 1);
+    p.u = read_dataset<double>(group, "InternalEnergy", rows, 1);
+    p.du = read_dataset<double>(group, "InternalEnergyRate", rows, 1);
+    p.P = read_dataset<double>(group, "Pressure", rows, 1);
+    p.cs = read_dataset<double>(group, "SoundSpeed", rows, 1);
+    p.h = read_dataset<double>(group, "SmoothingLength", rows, 1);
+    p.omega = read_dataset<double>(group, "GradHFactor", rows, 1);
+    p.vsig = read_dataset<double>(group, "SignalVelocity", rows, 1);
+    p.divv = read_dataset<double>(group, "VelocityDivergence", rows, 1);
+    p.id = read_dataset<std::uint64_t>(group, "ParticleIDs", rows, 1);
+    p.frozen = read_dataset<std::uint8_t>(group, "Frozen", rows, 1);
+    p.bin = read_dataset<std::uint8_t>(group, "TimeBin", rows, 1);
+    p.step_begin = read_dataset<std::uint64_t>(group, "StepBegin", rows, 1);
+    p.step_length = read_dataset<std::uint64_t>(group, "StepLength", rows, 1);
   } catch (...) {
     H5Gclose(group);
     throw;
@@ -136,7 +168,8 @@ CheckpointParticles read_particles(hid_t file, int dimension, std::size_t n) {
   return p;
 }
 
-Checkpoint read_open_checkpoint(hid_t file) {
+// Everything but the particle rows, and of those part `part` of `parts`.
+Checkpoint read_open_checkpoint(hid_t file, int part, int parts) {
   Checkpoint c;
   hid_t header = hdf5::check_id(H5Gopen2(file, "/Header", H5P_DEFAULT), "/Header");
   std::uint64_t count = 0;
@@ -168,10 +201,28 @@ Checkpoint read_open_checkpoint(hid_t file) {
     throw;
   }
   H5Gclose(parameters);
-  c.particles = read_particles(file, c.dimension, count);
+  const RowBlock rows = hdf5::even_share(count, part, parts);
+  c.particles = read_particles(file, c.dimension, rows);
   if (H5Lexists(file, "/TreeKeys", H5P_DEFAULT) > 0)
-    c.tree_keys = hdf5::read_dataset<std::uint64_t>(file, "/TreeKeys", count, 1);
+    c.tree_keys = hdf5::read_dataset<std::uint64_t>(file, "/TreeKeys", rows, 1);
   return c;
+}
+
+// This process's part of the checkpoint: it reads alone, without MPI-IO.
+Checkpoint read_checkpoint_part(const std::string& path, int part, int parts) {
+  if (!std::filesystem::is_regular_file(path))
+    throw InputError(fmt::format("{}: checkpoint file not found", path));
+  const hdf5::QuietErrors quiet;
+  hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0) throw InputError(fmt::format("{}: not a readable HDF5 checkpoint", path));
+  try {
+    Checkpoint c = read_open_checkpoint(file, part, parts);
+    H5Fclose(file);
+    return c;
+  } catch (const std::runtime_error& e) {
+    H5Fclose(file);
+    throw InputError(fmt::format("{}: unusable checkpoint ({})", path, e.what()));
+  }
 }
 
 // Numbers compare by value ("0.2" and "2e-1" are the same time), other
@@ -187,8 +238,13 @@ bool same_parameter_value(const std::string& a, const std::string& b) {
 
 }  // namespace
 
-void write_checkpoint(const std::string& path, const Checkpoint& c) {
-  hdf5::AtomicFile file(path);
+void write_checkpoint(const std::string& path, const Checkpoint& c, const Communicator& comm) {
+  // Tree keys are stored if any rank has some (a rank may have no particles).
+  const bool has_tree_keys = comm.allreduce_max(static_cast<long>(!c.tree_keys.empty())) != 0;
+  // A rank's bad input fails every rank before the first collective HDF5 call.
+  hdf5::on_every_rank(comm, [&] { check_lengths(c, has_tree_keys); });
+  const RowBlock rows = hdf5::row_block(c.particles.size(), comm);
+  hdf5::AtomicFile file(path, comm);
   hid_t header = create_group(file.id(), "/Header");
   write_string_attribute(header, "Format", format_name);
   write_attribute(header, "FormatVersion", format_version);
@@ -197,32 +253,33 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
   write_attribute(header, "Dimension", c.dimension);
   write_string_attribute(header, "KernelName", c.kernel_name);
   write_string_attribute(header, "TimeSteps", c.time_steps);
-  write_attribute(header, "ParticleCount", static_cast<std::uint64_t>(c.particles.size()));
+  write_attribute(header, "ParticleCount", rows.total);
   H5Gclose(header);
   write_run_state(file.id(), c.run);
   hid_t parameters = create_group(file.id(), "/Parameters");
   for (const auto& [name, value] : c.parameters)
     write_string_attribute(parameters, name.c_str(), value);
   H5Gclose(parameters);
-  write_particles(file.id(), c.particles);
-  if (!c.tree_keys.empty()) write_array(file.id(), "/TreeKeys", c.tree_keys, 1);
+  write_particles(file.id(), c.particles, {rows, file.transfer()});
+  if (has_tree_keys) write_array(file.id(), "/TreeKeys", c.tree_keys, 1, {rows, file.transfer()});
   file.commit(true);
 }
 
+void write_checkpoint(const std::string& path, const Checkpoint& checkpoint) {
+  write_checkpoint(path, checkpoint, Communicator::single());
+}
+
+Checkpoint read_checkpoint(const std::string& path, const Communicator& comm) {
+  Checkpoint c;
+  // Each rank reads its part alone; a file one rank cannot read is the same
+  // InputError on every rank.
+  hdf5::on_every_rank<InputError>(
+      comm, [&] { c = read_checkpoint_part(path, comm.rank(), comm.size()); });
+  return c;
+}
+
 Checkpoint read_checkpoint(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path))
-    throw InputError(fmt::format("{}: checkpoint file not found", path));
-  const hdf5::QuietErrors quiet;
-  hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (file < 0) throw InputError(fmt::format("{}: not a readable HDF5 checkpoint", path));
-  try {
-    Checkpoint c = read_open_checkpoint(file);
-    H5Fclose(file);
-    return c;
-  } catch (const std::runtime_error& e) {
-    H5Fclose(file);
-    throw InputError(fmt::format("{}: unusable checkpoint ({})", path, e.what()));
-  }
+  return read_checkpoint(path, Communicator::single());
 }
 
 bool may_differ_on_restart(const std::string& section_key) {

@@ -3,7 +3,8 @@
 // One HDF5 file, written under a temporary name, synced and renamed, so the
 // previous checkpoint stays valid until the new one is complete. Particle
 // arrays are global, one row per real particle (ghosts are rebuilt from
-// them), so the file does not depend on how the particles were distributed.
+// them), so the file does not depend on how the particles were distributed:
+// MPI ranks write their rows of it together and read back an even share.
 #include <array>
 #include <cstdint>
 #include <string>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "core/particles.hpp"
+#include "parallel/communicator.hpp"
 
 namespace kilonova {
 
@@ -64,11 +66,26 @@ struct Checkpoint {
 };
 
 // Atomic and durable: `path`.tmp is written, synced and renamed to `path`.
+// Throws std::logic_error, before anything is written, unless every particle
+// array (and tree_keys, if not empty) has one row per particle (m.size()).
 void write_checkpoint(const std::string& path, const Checkpoint& checkpoint);
+
+// The same file written by every rank of `comm` together (collective): each
+// passes its own particles and tree keys, rank r's following rank r - 1's in
+// the file, and the same header, run state and parameters. The file holds
+// the same datasets and attributes as write_checkpoint of all ranks'
+// particles concatenated in rank order. If any rank fails, every rank throws
+// and the previous file under `path` stays as it was.
+void write_checkpoint(const std::string& path, const Checkpoint& local, const Communicator& comm);
 
 // Throws InputError (one line naming the file) if the file is missing, not a
 // kilonova checkpoint, or incomplete.
 Checkpoint read_checkpoint(const std::string& path);
+
+// Collective: rank r of K gets particles and tree keys [r N / K, (r + 1) N / K)
+// of the file's N, and everything else whole. A file that is unusable on any
+// rank throws the same InputError on every rank.
+Checkpoint read_checkpoint(const std::string& path, const Communicator& comm);
 
 // Parameters a restart may change: where and how often output is written and
 // when the run stops; none of them changes a particle's trajectory.

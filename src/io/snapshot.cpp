@@ -14,7 +14,8 @@ namespace kilonova {
 
 namespace {
 
-using hdf5::create_group, hdf5::write_attribute, hdf5::write_string_attribute;
+using hdf5::create_group, hdf5::RowBlock, hdf5::Rows, hdf5::write_attribute,
+    hdf5::write_string_attribute;
 
 // Exponents of mass, length and time (SWIFT's convention for unit attributes).
 struct UnitExponents {
@@ -23,8 +24,8 @@ struct UnitExponents {
 
 template <class T>
 void write_dataset(hid_t group, const char* name, const std::vector<T>& values, hsize_t columns,
-                   const char* description, UnitExponents units) {
-  hid_t set = hdf5::create_dataset(group, name, values, columns);
+                   const Rows& rows, const char* description, UnitExponents units) {
+  hid_t set = hdf5::create_dataset(group, name, values, columns, rows);
   write_string_attribute(set, "Description", description);
   write_attribute(set, "U_M exponent", units.mass);
   write_attribute(set, "U_L exponent", units.length);
@@ -36,11 +37,12 @@ void write_dataset(hid_t group, const char* name, const std::vector<T>& values, 
   H5Dclose(set);
 }
 
-void write_header(hid_t file, const SnapshotData& data) {
+// `total`: the particles in the file (of all ranks).
+void write_header(hid_t file, const SnapshotData& data, std::uint64_t total) {
   hid_t header = create_group(file, "/Header");
-  const int n_this[6] = {static_cast<int>(data.size()), 0, 0, 0, 0, 0};
-  const unsigned n_total[6] = {static_cast<unsigned>(data.size() & 0xffffffffu), 0, 0, 0, 0, 0};
-  const unsigned n_high[6] = {static_cast<unsigned>(data.size() >> 32), 0, 0, 0, 0, 0};
+  const int n_this[6] = {static_cast<int>(total), 0, 0, 0, 0, 0};
+  const unsigned n_total[6] = {static_cast<unsigned>(total & 0xffffffffu), 0, 0, 0, 0, 0};
+  const unsigned n_high[6] = {static_cast<unsigned>(total >> 32), 0, 0, 0, 0, 0};
   const double mass_table[6] = {0, 0, 0, 0, 0, 0};
   write_attribute(header, "NumPart_ThisFile", n_this, 6);
   write_attribute(header, "NumPart_Total", n_total, 6);
@@ -83,40 +85,64 @@ void write_parameters(hid_t file, const SnapshotData& data) {
   H5Gclose(group);
 }
 
-void write_particles(hid_t file, const SnapshotData& data) {
+// Throws std::logic_error unless every array has one row per particle.
+void check_lengths(const SnapshotData& data) {
+  const std::size_t n = data.size();
+  const auto check = [&](std::size_t values, std::size_t columns, const std::string& name) {
+    if (values != columns * n)
+      throw std::logic_error("snapshot: " + name + " has the wrong length");
+  };
+  check(data.coordinates.size(), 3, "Coordinates");
+  check(data.velocities.size(), 3, "Velocities");
+  check(data.density.size(), 1, "Density");
+  check(data.internal_energy.size(), 1, "InternalEnergy");
+  check(data.pressure.size(), 1, "Pressure");
+  check(data.smoothing_length.size(), 1, "SmoothingLength");
+  check(data.sound_speed.size(), 1, "SoundSpeed");
+  check(data.ids.size(), 1, "ParticleIDs");
+  check(data.frozen.size(), 1, "Frozen");
+  for (const SchemeField& f : data.scheme_fields)
+    check(f.values.size(), f.columns, "scheme field " + f.name);
+}
+
+void write_particles(hid_t file, const SnapshotData& data, const Rows& rows) {
   hid_t group = create_group(file, "/PartType0");
   constexpr UnitExponents none{0, 0, 0}, length{0, 1, 0}, velocity{0, 1, -1}, mass{1, 0, 0},
       density{1, -3, 0}, specific_energy{0, 2, -2}, pressure{1, -1, -2};
-  write_dataset(group, "Coordinates", data.coordinates, 3, "Particle positions", length);
-  write_dataset(group, "Velocities", data.velocities, 3, "Particle velocities", velocity);
-  write_dataset(group, "Masses", data.masses, 1, "Particle masses", mass);
-  write_dataset(group, "Density", data.density, 1, "Summation densities", density);
-  write_dataset(group, "InternalEnergy", data.internal_energy, 1, "Specific internal energies",
-                specific_energy);
-  write_dataset(group, "Pressure", data.pressure, 1, "Pressures", pressure);
-  write_dataset(group, "SmoothingLength", data.smoothing_length, 1,
+  write_dataset(group, "Coordinates", data.coordinates, 3, rows, "Particle positions", length);
+  write_dataset(group, "Velocities", data.velocities, 3, rows, "Particle velocities", velocity);
+  write_dataset(group, "Masses", data.masses, 1, rows, "Particle masses", mass);
+  write_dataset(group, "Density", data.density, 1, rows, "Summation densities", density);
+  write_dataset(group, "InternalEnergy", data.internal_energy, 1, rows,
+                "Specific internal energies", specific_energy);
+  write_dataset(group, "Pressure", data.pressure, 1, rows, "Pressures", pressure);
+  write_dataset(group, "SmoothingLength", data.smoothing_length, 1, rows,
                 "Smoothing lengths h (kernel support is KernelSupportRadius * h)", length);
-  write_dataset(group, "SoundSpeed", data.sound_speed, 1, "Sound speeds", velocity);
-  write_dataset(group, "ParticleIDs", data.ids, 1, "Unique particle identifiers", none);
-  write_dataset(group, "Frozen", data.frozen, 1, "1 for frozen boundary particles", none);
-  for (const SchemeField& f : data.scheme_fields) {
-    if (f.values.size() != f.columns * data.size())
-      throw std::logic_error("snapshot: scheme field " + f.name + " has the wrong length");
-    write_dataset(group, f.name.c_str(), f.values, f.columns, f.description.c_str(),
+  write_dataset(group, "SoundSpeed", data.sound_speed, 1, rows, "Sound speeds", velocity);
+  write_dataset(group, "ParticleIDs", data.ids, 1, rows, "Unique particle identifiers", none);
+  write_dataset(group, "Frozen", data.frozen, 1, rows, "1 for frozen boundary particles", none);
+  for (const SchemeField& f : data.scheme_fields)
+    write_dataset(group, f.name.c_str(), f.values, f.columns, rows, f.description.c_str(),
                   {f.unit_exponents[0], f.unit_exponents[1], f.unit_exponents[2]});
-  }
   H5Gclose(group);
 }
 
 }  // namespace
 
-void write_snapshot(const std::string& path, const SnapshotData& data) {
-  hdf5::AtomicFile file(path);
-  write_header(file.id(), data);
-  write_units(file.id(), data.units);
-  write_parameters(file.id(), data);
-  write_particles(file.id(), data);
+void write_snapshot(const std::string& path, const SnapshotData& local, const Communicator& comm) {
+  // A rank's bad input fails every rank before the first collective HDF5 call.
+  hdf5::on_every_rank(comm, [&] { check_lengths(local); });
+  const RowBlock rows = hdf5::row_block(local.size(), comm);
+  hdf5::AtomicFile file(path, comm);
+  write_header(file.id(), local, rows.total);
+  write_units(file.id(), local.units);
+  write_parameters(file.id(), local);
+  write_particles(file.id(), local, {rows, file.transfer()});
   file.commit(false);
+}
+
+void write_snapshot(const std::string& path, const SnapshotData& data) {
+  write_snapshot(path, data, Communicator::single());
 }
 
 void write_text_file_atomically(const std::string& path, const std::string& text) {

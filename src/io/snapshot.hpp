@@ -1,7 +1,8 @@
 #pragma once
 // GADGET/SWIFT-style HDF5 snapshots (DESIGN.md section 2), readable by yt,
 // h5py and splash. Written under a temporary name and renamed, so a killed
-// run never leaves a half-written file under the final name.
+// run never leaves a half-written file under the final name; by one process,
+// or by all MPI ranks together into one file of the same layout.
 #include <array>
 #include <cstdint>
 #include <string>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "core/units.hpp"
+#include "parallel/communicator.hpp"
 
 namespace kilonova {
 
@@ -40,7 +42,17 @@ struct SnapshotData {
   std::size_t size() const { return masses.size(); }
 };
 
+// Throws std::logic_error, before anything is written, unless every array
+// has one row per particle (masses.size()).
 void write_snapshot(const std::string& path, const SnapshotData& data);
+
+// The same file written by every rank of `comm` together (collective): each
+// passes its own particles in `local`, rank r's following rank r - 1's in the
+// file, and the same header, units, parameters and scheme field names. The
+// file holds the same datasets and attributes as write_snapshot of all ranks'
+// particles concatenated in rank order. If any rank fails, every rank throws
+// and no file is left under `path`.
+void write_snapshot(const std::string& path, const SnapshotData& local, const Communicator& comm);
 
 // Writes `text` to `path` atomically (temporary file, then rename).
 void write_text_file_atomically(const std::string& path, const std::string& text);

@@ -146,6 +146,31 @@ TEST(Checkpoint, TreeKeysComeBackWhenStored) {
   EXPECT_EQ(read_checkpoint(dir.path("c.hdf5")).tree_keys, written.tree_keys);
 }
 
+TEST(Checkpoint, ArraysOfTheWrongLengthAreRefusedBeforeAFileIsCreated) {
+  TempDir dir;
+  const std::string path = dir.path("c.hdf5");
+  Checkpoint keys = sample_checkpoint(random_particles(3));  // 2 real particles
+  keys.tree_keys = {1};
+  EXPECT_THROW(write_checkpoint(path, keys), std::logic_error);
+  Checkpoint positions = sample_checkpoint(random_particles(3));
+  positions.particles.x.pop_back();
+  EXPECT_THROW(write_checkpoint(path, positions), std::logic_error);
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+}
+
+TEST(Checkpoint, OneRankReadsTheWholeFile) {
+  TempDir dir;
+  Checkpoint written = sample_checkpoint(random_particles(12));
+  written.tree_keys.assign(written.particles.size(), 5);
+  write_checkpoint(dir.path("c.hdf5"), written, Communicator::single());
+  const Checkpoint c = read_checkpoint(dir.path("c.hdf5"), Communicator::single());
+  EXPECT_EQ(c.particles.x, written.particles.x);
+  EXPECT_EQ(c.particles.id, written.particles.id);
+  EXPECT_EQ(c.tree_keys, written.tree_keys);
+  EXPECT_EQ(c.parameters, read_checkpoint(dir.path("c.hdf5")).parameters);
+}
+
 TEST(Checkpoint, FailedWriteKeepsThePreviousCheckpoint) {
   TempDir dir;
   const std::string path = dir.path("checkpoint.hdf5");
