@@ -6,6 +6,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #ifdef KILONOVA_HAVE_MPI
 #include <mpi.h>
@@ -146,6 +147,13 @@ void Communicator::abort([[maybe_unused]] int exit_code) const {
   if (world_ && size_ > 1) MPI_Abort(MPI_COMM_WORLD, exit_code);
 #endif
 }
+
+#ifdef KILONOVA_HAVE_MPI
+int Communicator::fortran_handle() const {
+  static_assert(std::is_same_v<MPI_Fint, int>, "fortran_handle() returns an MPI_Fint as int");
+  return MPI_Comm_c2f(world_ ? MPI_COMM_WORLD : MPI_COMM_SELF);
+}
+#endif
 
 void Communicator::barrier() const {
 #ifdef KILONOVA_HAVE_MPI
