@@ -34,10 +34,14 @@ endif()
 # want explicitly so the alternatives system cannot switch it under us. With
 # MPI, the OpenMPI build: the ranks write one snapshot or checkpoint together
 # (MPI-IO, src/io/); it writes serial files as well.
+# (Distinct prefixes: pkg-config's cached library paths of one must not be
+# reused for the other when a build directory switches.)
 if(KILONOVA_MPI)
-  pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-openmpi)
+  pkg_check_modules(HDF5_OPENMPI REQUIRED IMPORTED_TARGET hdf5-openmpi)
+  set(KILONOVA_HDF5_TARGET PkgConfig::HDF5_OPENMPI)
 else()
-  pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-serial)
+  pkg_check_modules(HDF5_SERIAL REQUIRED IMPORTED_TARGET hdf5-serial)
+  set(KILONOVA_HDF5_TARGET PkgConfig::HDF5_SERIAL)
 endif()
 
 execute_process(COMMAND git describe --always --dirty
@@ -52,7 +56,7 @@ file(GLOB_RECURSE KILONOVA_LIB_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 list(FILTER KILONOVA_LIB_SOURCES EXCLUDE REGEX ".*/src/app/main\\.cpp$")
 add_library(kilonova_lib STATIC ${KILONOVA_LIB_SOURCES})
 target_include_directories(kilonova_lib PUBLIC src ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(kilonova_lib PUBLIC OpenMP::OpenMP_CXX PkgConfig::HDF5
+target_link_libraries(kilonova_lib PUBLIC OpenMP::OpenMP_CXX ${KILONOVA_HDF5_TARGET}
                                           PkgConfig::YAMLCPP PkgConfig::FMT)
 if(KILONOVA_MPI)
   target_link_libraries(kilonova_lib PUBLIC MPI::MPI_CXX)

@@ -8,6 +8,7 @@
 #include "io/checkpoint.hpp"
 #include "kernels/kernels.hpp"
 #include "kilonova/version.hpp"
+#include "parallel/communicator.hpp"
 
 namespace kilonova {
 
@@ -28,9 +29,11 @@ void run_in_dimension(const Parameters& params, const RunOptions& options,
 std::optional<Checkpoint> checkpoint_to_restart(const Parameters& params,
                                                 const RunOptions& options) {
   if (options.restart_checkpoint.empty()) return std::nullopt;
-  Checkpoint checkpoint = read_checkpoint(options.restart_checkpoint);
+  // A distributed run reads each rank's share of the particles.
+  const Communicator comm = Communicator::current();
+  Checkpoint checkpoint = read_checkpoint(options.restart_checkpoint, comm);
   check_checkpoint_matches(checkpoint, options.restart_checkpoint, params);
-  if (checkpoint.code_commit != git_commit)
+  if (checkpoint.code_commit != git_commit && comm.rank() == 0)
     fmt::print(stderr,
                "kilonova: warning: {} was written by kilonova {} ({}), this is {} ({}); the "
                "continued run is bitwise that of an uninterrupted one only with the same build\n",

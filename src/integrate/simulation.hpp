@@ -221,22 +221,23 @@ class Simulation {
   // check_checkpoint_matches has found to be of this run): run() then
   // continues where the checkpointed run stood.
   void restore_state(const Checkpoint& c, const std::string& path) {
+    // A distributed run's ranks each hold their share of the rows (read_checkpoint).
     Particles<D> restored = restored_particles<D>(c.particles);
-    if (restored.size() != real_count() || restored.count_active() != evolved_count_ ||
+    const auto restored_count = comm().allreduce_sum(std::uint64_t{restored.size()});
+    const auto restored_evolved = comm().allreduce_sum(std::uint64_t{restored.count_active()});
+    if (restored_count != real_count() || restored_evolved != evolved_count_ ||
         c.run.next_output < 0 || static_cast<std::size_t>(c.run.next_output) > output_.times.size())
       throw InputError(fmt::format(
           "{}: checkpoint {} holds {} particles ({} evolved) and output {}, the initial conditions "
           "have {} ({} evolved) and {} outputs",
-          params_.file(), path, restored.size(), restored.count_active(), c.run.next_output,
-          real_count(), evolved_count_, output_.times.size()));
+          params_.file(), path, restored_count, restored_evolved, c.run.next_output, real_count(),
+          evolved_count_, output_.times.size()));
     p_ = std::move(restored);
     if (distributed()) {
-      // Rows in the order of one process's slots: their index orders them for output
-      // until the next tree sort.
+      // Rows in the order of one process's slots: their index orders them for
+      // output until the next tree sort.
       keys_.resize(p_.size());
-      std::iota(keys_.begin(), keys_.end(), std::uint64_t{0});
-      domain_.keep_share(p_);
-      domain_.keep_share_of(keys_);
+      std::iota(keys_.begin(), keys_.end(), std::uint64_t{domain_.share(restored_count).first});
     }
     const RunState& r = c.run;
     t_ = r.time, step_ = r.step, snapshot_count_ = static_cast<int>(r.snapshot_count);
@@ -276,7 +277,7 @@ class Simulation {
     c.time_steps = time_.block_steps ? "block" : "global";
     c.parameters = params_.flattened();
     Particles<D> rows;  // a distributed run's rows, gathered in the order of one process's
-    if (distributed()) rows = rows_in_serial_order(p_, keys_, comm(), RowsTo::first_rank);
+    if (distributed()) rows = rows_in_serial_order(p_, keys_, comm());
     c.particles = checkpoint_particles(distributed() ? rows : p_);
     RunState& r = c.run;
     r.time = t_, r.step = step_, r.snapshot_count = snapshot_count_;
@@ -362,9 +363,7 @@ class Simulation {
   std::string write_checkpoint(std::size_t next_output, BlockPosition at) {
     const auto start = std::chrono::steady_clock::now();
     const std::string path = output_.checkpoint_path();
-    const Checkpoint checkpoint = save_state(next_output, at);
-    if (lead()) kilonova::write_checkpoint(path, checkpoint);
-    comm().barrier();
+    kilonova::write_checkpoint(path, save_state(next_output, at), comm());
     last_checkpoint_ = std::chrono::steady_clock::now();
     timers_.io += seconds_since(start);
     return path;
@@ -844,9 +843,10 @@ class Simulation {
     s.kernel_support = Kernel::support;
     s.parameters = params_.flattened();
     s.units = read_units(params_);
-    // A distributed run's rows, gathered in the order of one process's slots.
+    // A distributed run's rows in the order of one process's slots, in
+    // consecutive blocks over the ranks.
     Particles<D> gathered;
-    if (distributed()) gathered = rows_in_serial_order(p_, keys_, comm(), RowsTo::first_rank);
+    if (distributed()) gathered = rows_in_serial_order(p_, keys_, comm());
     const Particles<D>& rows = distributed() ? gathered : p_;
     // Real particles only: ghosts are rebuilt from them.
     for (std::size_t a = 0; a < rows.size(); ++a) {
@@ -867,8 +867,7 @@ class Simulation {
       eos_->pressure_and_sound_speed(s.density, s.internal_energy, s.pressure, s.sound_speed);
     const std::string path =
         fmt::format("{}/snapshot_{:04d}.hdf5", output_.directory, snapshot_count_++);
-    if (lead()) kilonova::write_snapshot(path, s);
-    comm().barrier();
+    kilonova::write_snapshot(path, s, comm());  // collective: one file, rows in rank order
     timers_.io += seconds_since(start);
   }
 

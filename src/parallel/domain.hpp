@@ -113,14 +113,6 @@ class Domain {
     p.compact([&](std::size_t a) { return a >= begin && a < end; });
   }
 
-  // The same share of a per-slot vector.
-  template <class T>
-  void keep_share_of(std::vector<T>& values) const {
-    const auto [begin, end] = share(values.size());
-    values.erase(values.begin() + static_cast<std::ptrdiff_t>(end), values.end());
-    values.erase(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(begin));
-  }
-
   // This rank's even share [begin, end) of n items.
   std::pair<std::size_t, std::size_t> share(std::size_t n) const {
     const std::size_t k = static_cast<std::size_t>(comm_.size());
@@ -244,17 +236,13 @@ class Domain {
   double gather_radius_ = 0.0;
 };
 
-// Where rows_in_serial_order puts the rows: consecutive blocks over all
-// ranks, or all of them on rank 0.
-enum class RowsTo { all_ranks, first_rank };
-
 // The real particles of p in the order of one process's slots (by key, id:
 // `keys` per slot, from the last tree sort), cut into consecutive blocks
 // over the ranks (collective): what this rank writes of a snapshot or a
 // checkpoint, at its offset. Ghosts and halo copies are left out.
 template <int D>
 Particles<D> rows_in_serial_order(const Particles<D>& p, const std::vector<std::uint64_t>& keys,
-                                  const Communicator& comm, RowsTo to = RowsTo::all_ranks) {
+                                  const Communicator& comm) {
   std::vector<ParticleRecord<D>> records;
   std::vector<std::uint64_t> row_keys;
   for (std::size_t a = 0; a < p.size(); ++a) {
@@ -263,9 +251,7 @@ Particles<D> rows_in_serial_order(const Particles<D>& p, const std::vector<std::
     row_keys.push_back(keys[a]);
   }
   const std::vector<double> counts(records.size(), 1.0);
-  std::vector<std::uint64_t> splitters = choose_splitters(row_keys, counts, comm);
-  if (to == RowsTo::first_rank)
-    std::fill(splitters.begin() + 1, splitters.end() - 1, splitters.back());
+  const std::vector<std::uint64_t> splitters = choose_splitters(row_keys, counts, comm);
   const std::vector<ParticleRecord<D>> rows =
       exchange_to_owners<ParticleRecord<D>>(records, splitters, comm);
   Particles<D> out;
