@@ -134,3 +134,102 @@ def test_block_steps_are_refused_on_several_ranks_with_one_line(tmp_path):
     assert len(errors) == 1, result.stderr  # rank 0 only
     assert "time_steps" in errors[0] and "2 ranks" in errors[0], errors[0]
     assert not out.exists(), "nothing may be written"
+
+
+# Signals and kills of a distributed run: the Sod tube at 6400 particles per
+# unit length runs long enough (some 6 s on 2 ranks) to be hit mid-run.
+LONG_SOD = ["Problem:resolution=6400", "Output:times=[0.1, 0.15]"]
+
+
+def start_mpi(ranks, directory, overrides):
+    environment = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+                       OMP_NUM_THREADS="1", OMP_WAIT_POLICY="passive")
+    command = [MPIRUN, "--oversubscribe", "-np", str(ranks), str(ENGINE), "run",
+               str(PROBLEMS / "sod.yaml"), "-P", f"Output:directory={directory}", "--quiet"]
+    for item in overrides:
+        command += ["-P", item]
+    # Its own process group: a kill takes mpirun and every rank at once.
+    return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=environment, start_new_session=True)
+
+
+def kill_session(session):
+    """SIGKILL to mpirun and every rank at once: the ranks run in process
+    groups of their own, but in mpirun's session. Returns once all are gone."""
+    import signal
+    import time
+
+    def members():
+        pids = []
+        for entry in os.listdir("/proc"):
+            if entry.isdigit():
+                try:
+                    if os.getsid(int(entry)) == session:
+                        pids.append(int(entry))
+                except OSError:
+                    pass  # already gone
+        return pids
+
+    for pid in members():
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except OSError:
+            pass
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline and [p for p in members() if p != session]:
+        time.sleep(0.01)
+
+
+def test_sigterm_stops_every_rank_with_a_checkpoint_and_how_to_continue(tmp_path):
+    import re
+    import shlex
+    import signal
+    from test_checkpoint import wait_for_steps
+    process = start_mpi(2, tmp_path, LONG_SOD)
+    wait_for_steps(tmp_path, 20, process)
+    process.send_signal(signal.SIGTERM)  # to mpirun, which forwards it to the ranks
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode != 0
+    lines = [line for line in stderr.splitlines() if line.startswith("kilonova:")]
+    assert len(lines) == 1, stderr  # rank 0 only
+    match = re.fullmatch(r"kilonova: stopped by SIGTERM at t = (\S+) \(step (\d+)\); checkpoint "
+                         r"written to (\S+); continue with: (mpirun -np 2 kilonova run .*)",
+                         lines[0])
+    assert match, stderr
+    with h5py.File(match[3], "r") as f:
+        assert f["RunState"].attrs["Step"] == int(match[2])
+    command = shlex.split(match[4])
+    assert command[:4] == ["mpirun", "-np", "2", "kilonova"]
+    assert command[-2:] == ["--restart", match[3]]
+
+
+def test_distributed_run_killed_at_random_moments_leaves_complete_files_and_resumes(tmp_path):
+    import random
+    import signal
+    import time
+    from test_checkpoint import CHECKPOINT_DATASETS, SNAPSHOT_DATASETS, assert_complete
+    overrides = [*LONG_SOD, "Output:interval=0.01", "Output:checkpoint_wall_interval=0.02"]
+    reference = tmp_path / "reference"
+    mpi_run(1, 1, "sod.yaml", reference, overrides)
+    with h5py.File(reference / "snapshot_0000.hdf5", "r") as f:
+        rows = f["PartType0/Masses"].shape[0]
+    rng = random.Random("kill -9 of a distributed run")
+    for trial, (ranks, resume_ranks) in enumerate([(2, 3), (3, 2), (2, 1)]):
+        directory = tmp_path / f"killed_{trial}"
+        process = start_mpi(ranks, directory, overrides)
+        checkpoint = directory / "checkpoint.hdf5"
+        deadline = time.monotonic() + 120
+        while not checkpoint.exists() and process.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.002)
+        time.sleep(rng.uniform(0.0, 0.6))
+        assert process.poll() is None, "the run ended before it was killed"
+        kill_session(process.pid)
+        process.communicate()
+        for snapshot in directory.glob("snapshot_*.hdf5"):
+            assert_complete(snapshot, "PartType0", SNAPSHOT_DATASETS, rows)
+        assert_complete(checkpoint, "Particles", CHECKPOINT_DATASETS, rows)
+        for leftover in directory.iterdir():
+            assert leftover.suffix in {".hdf5", ".csv", ".yaml", ".tmp"}, leftover
+        mpi_run(resume_ranks, 1, "sod.yaml", directory, overrides,
+                extra=["--restart", str(checkpoint)])
+        assert_same_run(reference, directory)
