@@ -460,7 +460,7 @@ class Simulation {
     tree_.update_h_max(p_.h);  // the walk records scatter partners by the tree's h_max
     if (distributed()) save_before_solve();
     DensityStats density;
-    if (active.size() < evolved_count_) {
+    if (active.size() < p_.count_active()) {  // block steps: some particles inactive
       touched_.assign(p_.size(), 0);
       density = compute_density<Kernel, D>(p_, tree_, sph_, active, {&touched_, &lists_});
       for (std::uint32_t a : active) touched_[a] = 0;
@@ -912,6 +912,7 @@ class Simulation {
     comm().allreduce(std::span<double>(slowest), Reduction::max);
     phases = {slowest[0], slowest[1], slowest[2], slowest[3], slowest[4]};
     const auto bytes = comm().allreduce_sum(loop_communication_.bytes);
+    const auto halo_copies = comm().allreduce_sum(std::uint64_t{domain_.halo_slots().size()});
     const auto all_rss = comm().allreduce_sum(static_cast<std::uint64_t>(peak_resident_bytes()));
     const long min_neighbours = comm().allreduce_min(long{last_forces_.min_neighbours});
     const long max_neighbours = comm().allreduce_max(long{last_forces_.max_neighbours});
@@ -933,7 +934,8 @@ class Simulation {
         "{:.6f}, \"integration\": {:.6f}, \"io\": {:.6f}}},\n"
         "  \"h_iterations_per_particle_step\": {:.4f},\n"
         "  \"neighbours\": {{\"min\": {}, \"max\": {}, \"mean\": {:.2f}}},\n"
-        "  \"communication\": {{\"seconds\": {:.6f}, \"bytes\": {}, \"bytes_per_step\": {:.0f}}},\n"
+        "  \"communication\": {{\"seconds\": {:.6f}, \"bytes\": {}, \"bytes_per_step\": {:.0f}, "
+        "\"collectives_per_step\": {:.1f}, \"halo_copies\": {}}},\n"
         "  \"peak_rss_bytes\": {},\n  \"peak_rss_bytes_all_ranks\": {}\n}}\n",
         D, Kernel::name, evolved_count_, comm().size(), omp_get_max_threads(),
         time_.block_steps ? "block" : "global", loop_start_.step, steps, updates, woken_, outgrown_,
@@ -941,7 +943,8 @@ class Simulation {
         phases.forces, phases.integrate, phases.io, loop_h_iterations() / std::max(1.0, updates),
         min_neighbours, max_neighbours, interactions / std::max(1.0, force_count), slowest[5],
         bytes, static_cast<double>(bytes) / static_cast<double>(std::max(1L, steps)),
-        static_cast<long>(slowest[8]), all_rss);
+        static_cast<double>(loop_communication_.calls) / static_cast<double>(std::max(1L, steps)),
+        halo_copies, static_cast<long>(slowest[8]), all_rss);
   }
 
   // Peak resident memory of this process image: VmHWM from /proc (Linux), as
@@ -1182,7 +1185,7 @@ class Simulation {
   } loop_start_;
   long woken_ = 0;  // steps cut short by the limiter
   std::size_t last_force_count_ = 0;
-  std::size_t evolved_count_ = 0;
+  std::size_t evolved_count_ = 0;  // on all ranks
   LimiterBuffers limiter_buffers_;   // block steps: the limiter's per-slot state
   double updates_since_sort_ = 0.0;  // block steps: updates since the tree was sorted
   std::vector<std::vector<std::uint32_t>> paired_;  // force partners of each active particle
