@@ -41,6 +41,9 @@ struct Particles {
   // Work of the particle's last force evaluation (its neighbour count): the
   // weight a distributed run balances its ranks by.
   std::vector<float> cost;
+  // Morton key of the last tree sort: slots stay in (sort_key, id) order
+  // until the next sort, while the tree is refitted to moved particles.
+  std::vector<std::uint64_t> sort_key;
   // Special-relativistic scheme only (empty in Newtonian runs, so they pay
   // nothing): computing-frame baryon density N (m is then the baryon number
   // nu and rho the rest-frame density n), canonical momentum S and energy
@@ -62,6 +65,7 @@ struct Particles {
 
   bool is_ghost(std::size_t a) const { return ghost_flip[a] != 0; }
   bool is_halo_copy(std::size_t a) const { return (ghost_flip[a] & halo_copy) != 0; }
+  bool is_mirror_ghost(std::size_t a) const { return (ghost_flip[a] & ~halo_copy) != 0; }
   // Integrated here: a particle of this rank (no ghost, no halo copy), not frozen.
   bool evolved(std::size_t a) const { return !frozen[a] && ghost_flip[a] == 0; }
 
@@ -107,7 +111,7 @@ struct Particles {
   void for_each_field(F&& f) {
     f(x), f(v), f(a), f(m), f(rho), f(u), f(du), f(P), f(cs), f(h), f(omega), f(vsig), f(divv),
         f(pressure_term), f(id), f(frozen), f(ghost_flip), f(ghost_source), f(bin), f(step_begin),
-        f(step_length), f(cost);
+        f(step_length), f(cost), f(sort_key);
     if (relativistic) f(N), f(S), f(epsilon), f(depsilon), f(thermal_rate), f(lorentz), f(enthalpy);
   }
 };

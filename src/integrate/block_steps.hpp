@@ -85,12 +85,24 @@ struct LimiterBuffers {
 // step than it has, it ends at the next tick of that shorter step.
 // `paired[k]` holds the slots the force evaluation paired with active[k].
 // Returns buffers.wake (buffers.woken lists the slots it set).
-template <int D, class PairBin>
+//
+// A distributed run also passes its active halo copies (their new bins are
+// their owners': set, not raised here) and sync(), which brings the copies'
+// new bins up to date and says whether any changed on any rank: the rounds
+// go on until none did, so every rank reaches the bins of one process (the
+// least fixed point above the initial bins, whatever the order of raises).
+struct NoBinSync {
+  bool operator()() const { return false; }
+};
+
+template <int D, class PairBin, class SyncBins = NoBinSync>
 const std::vector<WakeUp>& limit_time_bins(const Particles<D>& p, const Box<D>& box,
                                            const std::vector<std::uint32_t>& active,
                                            const std::vector<std::vector<std::uint32_t>>& paired,
                                            std::vector<int>& new_bin, PairBin&& pair_bin,
-                                           LimiterBuffers& buffers) {
+                                           LimiterBuffers& buffers,
+                                           const std::vector<std::uint32_t>& active_copies = {},
+                                           SyncBins sync = {}) {
   const std::size_t n_slots = p.size();
   buffers.clear_wake_ups();
   buffers.active_index.resize(n_slots, -1);
@@ -99,8 +111,10 @@ const std::vector<WakeUp>& limit_time_bins(const Particles<D>& p, const Box<D>& 
 #pragma omp parallel for
   for (std::size_t k = 0; k < active.size(); ++k)
     active_index[active[k]] = static_cast<std::int32_t>(k);
+  for (const std::uint32_t c : active_copies)
+    active_index[c] = static_cast<std::int32_t>(active.size());
   const auto counts = [&p](std::uint32_t a, std::uint32_t b, std::uint32_t s) {
-    return s != a && (p.is_ghost(b) || !p.frozen[s]);
+    return s != a && (p.is_mirror_ghost(b) || !p.frozen[s]);
   };
   // Raises active[k]'s new bin to within limiter_bins of `limit`; true if it changed.
   const auto raise_own = [&](std::size_t k, int limit) {
@@ -138,11 +152,15 @@ const std::vector<WakeUp>& limit_time_bins(const Particles<D>& p, const Box<D>& 
     inactive_max[k] = inactive;
     changed = raise_own(k, std::max(inactive, limit)) || changed;
   }
-  while (changed) {
-    changed = false;
+  for (;;) {
+    while (changed) {
+      changed = false;
 #pragma omp parallel for schedule(dynamic, 256) reduction(|| : changed)
-    for (std::size_t k = 0; k < active.size(); ++k)
-      changed = raise_own(k, active_neighbours_max(k, inactive_max[k])) || changed;
+      for (std::size_t k = 0; k < active.size(); ++k)
+        changed = raise_own(k, active_neighbours_max(k, inactive_max[k])) || changed;
+    }
+    if (!sync()) break;
+    changed = true;  // a neighbour's bin on another rank rose: another round here
   }
   std::vector<WakeUp>& wake = buffers.wake;
   const typename Box<D>::Periods periods = box.periods();
@@ -182,6 +200,7 @@ const std::vector<WakeUp>& limit_time_bins(const Particles<D>& p, const Box<D>& 
   std::sort(buffers.woken.begin(), buffers.woken.end());
   buffers.woken.erase(std::unique(buffers.woken.begin(), buffers.woken.end()), buffers.woken.end());
   for (std::uint32_t a : active) active_index[a] = -1;
+  for (const std::uint32_t c : active_copies) active_index[c] = -1;
   return wake;
 }
 

@@ -116,6 +116,7 @@ class Simulation {
           throw std::logic_error("initial conditions put a particle outside the box");
     mark_frozen_layers(p_, box_, boundary_, Kernel::support);
     evolved_count_ = p_.count_active();
+    real_total_ = p_.size();
     t_ = time_.start_time;
     if (distributed()) start_distributed();
     if (sph_.special_relativistic) start_relativistic();
@@ -236,8 +237,8 @@ class Simulation {
     if (distributed()) {
       // Rows in the order of one process's slots: their index orders them for
       // output until the next tree sort.
-      keys_.resize(p_.size());
-      std::iota(keys_.begin(), keys_.end(), std::uint64_t{domain_.share(restored_count).first});
+      std::iota(p_.sort_key.begin(), p_.sort_key.end(),
+                std::uint64_t{domain_.share(restored_count).first});
     }
     const RunState& r = c.run;
     t_ = r.time, step_ = r.step, snapshot_count_ = static_cast<int>(r.snapshot_count);
@@ -258,8 +259,9 @@ class Simulation {
     if (c.tree_keys.size() != p_.size())
       throw InputError(fmt::format("{}: checkpoint {} lacks the tree keys of its particles",
                                    params_.file(), path));
-    keys_ = c.tree_keys;
-    tree_.build(p_.x, keys_, box_);
+    p_.sort_key = c.tree_keys;
+    if (!distributed())
+      tree_.build(p_.x, p_.sort_key, box_);  // distributed: built at the first tick
   }
 
   // Block steps: between two ticks of an interval (start time and tick).
@@ -277,7 +279,7 @@ class Simulation {
     c.time_steps = time_.block_steps ? "block" : "global";
     c.parameters = params_.flattened();
     Particles<D> rows;  // a distributed run's rows, gathered in the order of one process's
-    if (distributed()) rows = rows_in_serial_order(p_, keys_, comm());
+    if (distributed()) rows = rows_in_serial_order(p_, p_.sort_key, comm());
     c.particles = checkpoint_particles(distributed() ? rows : p_);
     RunState& r = c.run;
     r.time = t_, r.step = step_, r.snapshot_count = snapshot_count_;
@@ -293,7 +295,11 @@ class Simulation {
     r.conserved_log_bytes = lead() ? std::filesystem::file_size(conserved_log_path()) : 0;
     comm().broadcast(r.conserved_log_bytes);
     r.block_interval_start = at.interval_start, r.block_tick = at.now;
-    if (time_.block_steps && !has_mirror_walls()) c.tree_keys = keys_;
+    if (time_.block_steps && !has_mirror_walls()) {
+      const Particles<D>& real = distributed() ? rows : p_;
+      for (std::size_t a = 0; a < real.size(); ++a)
+        if (!real.is_ghost(a)) c.tree_keys.push_back(real.sort_key[a]);
+    }
     return c;
   }
 
@@ -313,14 +319,7 @@ class Simulation {
 
   // More than one rank: every rank set up the same initial conditions and
   // keeps a share; the first tree build moves them to their owners.
-  void start_distributed() {
-    if (time_.block_steps)
-      params_.fail("TimeIntegration", "time_steps",
-                   fmt::format("must be global on more than one MPI rank (block steps are not "
-                               "distributed yet; started on {} ranks)",
-                               comm().size()));
-    domain_.keep_share(p_);
-  }
+  void start_distributed() { domain_.keep_share(p_); }
 
   static double seconds_since(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -374,10 +373,11 @@ class Simulation {
   // A distributed run first rebalances the ranks and fetches the halo, and
   // sorts in the key frame of all ranks' particles, so that each rank holds
   // its particles in the relative order of one process's.
-  void rebuild_tree(double ghost_margin) {
+  // With fresh_keys false (a distributed run's ticks between sorts, where
+  // one process refits its tree) the slots keep the order of the last sort.
+  void rebuild_tree(double ghost_margin, bool fresh_keys = true) {
     const auto start = std::chrono::steady_clock::now();
     remove_ghosts(p_);  // and halo copies
-    std::optional<typename Octree<D>::KeyFrame> frame;
     if (distributed()) {
       domain_.forget_halo();
       domain_.balance(p_);
@@ -385,11 +385,19 @@ class Simulation {
     }
     ghost_reach_ = add_mirror_ghosts(p_, box_, boundary_, Kernel::support, ghost_margin,
                                      [this](double reach) { return comm().allreduce_max(reach); });
-    if (distributed()) frame = global_key_frame(p_.x, comm());
-    const auto order = Octree<D>::morton_order(p_.x, keys_, &p_.id, frame);
+    std::vector<std::uint32_t> order;
+    std::vector<std::uint64_t> keys;
+    if (fresh_keys) {
+      std::optional<typename Octree<D>::KeyFrame> frame;
+      if (distributed()) frame = global_key_frame(p_.x, comm());
+      order = Octree<D>::morton_order(p_.x, keys, &p_.id, frame);
+    } else {
+      order = Octree<D>::order_by_key_and_id(p_.sort_key, &p_.id);
+    }
     p_.permute(order);
+    if (fresh_keys) p_.sort_key = std::move(keys);
     domain_.after_permute(order);
-    tree_.build(p_.x, keys_, box_);
+    tree_.build(p_.x, p_.sort_key, box_);
     timers_.tree += seconds_since(start);
   }
 
@@ -414,8 +422,9 @@ class Simulation {
     double margin = 1.25;
     halo_margin_ = halo_margin_base;
     int ghost_retries = 0, halo_retries = 0;
-    for (int k = 0;; ++k) {
-      const Evaluation e = attempt(margin, k == 0);
+    for (;;) {
+      // "first": no ghost retry yet (a halo retry redoes what one process does once).
+      const Evaluation e = attempt(margin, ghost_retries == 0);
       if (e == Evaluation::done) return;
       if (e == Evaluation::ghosts_outgrown) {
         if (++ghost_retries > 5)
@@ -460,16 +469,24 @@ class Simulation {
     tree_.update_h_max(p_.h);  // the walk records scatter partners by the tree's h_max
     if (distributed()) save_before_solve();
     DensityStats density;
-    if (active.size() < p_.count_active()) {  // block steps: some particles inactive
+    // Block steps: some particles (on some rank) inactive.
+    if (comm().allreduce_sum(std::uint64_t{active.size()}) < evolved_count_) {
       touched_.assign(p_.size(), 0);
       density = compute_density<Kernel, D>(p_, tree_, sph_, active, {&touched_, &lists_});
+      if (distributed())  // halo copies touched here are summed by their owners
+        domain_.template to_owners<std::uint8_t>(
+            [&](std::uint32_t c) {
+              return touched_[c] ? std::optional<std::uint8_t>(1) : std::nullopt;
+            },
+            [&](std::uint32_t a, std::uint8_t) { touched_[a] = 1; });
       for (std::uint32_t a : active) touched_[a] = 0;
       neighbour_list_.clear();
       for (std::size_t a = 0; a < p_.size(); ++a)
-        if (touched_[a] && !p_.frozen[a]) neighbour_list_.push_back(static_cast<std::uint32_t>(a));
+        if (touched_[a] && p_.evolved(a)) neighbour_list_.push_back(static_cast<std::uint32_t>(a));
       DensityStats neighbours =
           compute_density<Kernel, D>(p_, tree_, sph_, neighbour_list_, {.fixed_h = true});
       density.h_iterations += neighbours.h_iterations;
+      density.max_search_radius = std::max(density.max_search_radius, neighbours.max_search_radius);
       density.outgrown.insert(density.outgrown.end(), neighbours.outgrown.begin(),
                               neighbours.outgrown.end());
     } else {
@@ -594,7 +611,8 @@ class Simulation {
       Tick next = ticks_per_interval;
 #pragma omp parallel for reduction(min : next)
       for (std::size_t a = 0; a < p_.size(); ++a)
-        if (!p_.frozen[a]) next = std::min(next, p_.step_begin[a] + p_.step_length[a]);
+        if (p_.evolved(a)) next = std::min(next, p_.step_begin[a] + p_.step_length[a]);
+      next = comm().allreduce_min(next);
       drift(static_cast<double>(next - now) * tick);
       now = next;
       t_ = now == ticks_per_interval ? target : interval_start + static_cast<double>(now) * tick;
@@ -605,16 +623,18 @@ class Simulation {
         shortest = std::min(shortest, p_.step_length[a]);
         half_kick(a, 0.5 * static_cast<double>(p_.step_length[a]) * tick);
       }
+      shortest = comm().allreduce_min(shortest);
       check_positive_energy(active);
       timers_.integrate += seconds_since(kick);
       check_periodic_reach(false);
       ++step_;
-      updates_ += static_cast<double>(active.size());
+      const std::uint64_t active_count = comm().allreduce_sum(std::uint64_t{active.size()});
+      updates_ += static_cast<double>(active_count);
       const double dt = static_cast<double>(shortest) * tick;
       log_conserved(dt, now, tick);
       if (now < ticks_per_interval) start_block_steps(active, now, target - interval_start, tick);
       if (!options_.quiet && (step_ % output_.status_every == 0 || now == ticks_per_interval))
-        print_status(dt, wall_start, active.size());
+        print_status(dt, wall_start, active_count);
     }
     return true;
   }
@@ -636,7 +656,7 @@ class Simulation {
       if (required > max_time_bin) too_short = 1;
       bins[a] = next_bin(std::min(required, max_time_bin), step_ == 0 ? 0 : int{p_.bin[a]}, now);
     }
-    if (too_short)
+    if (comm().allreduce_max(long{too_short}))
       throw std::runtime_error(fmt::format(
           "time step collapsed below 2^-{} of the output interval at t = {} (step {}); the run "
           "is under-resolved or particles interpenetrate",
@@ -647,9 +667,10 @@ class Simulation {
     // their own time-step criterion can tell (their du/dt grows by orders of
     // magnitude within the first steps).
     if (step_ == 0) {
-      int shortest = 0;
-      for (std::uint32_t a : active) shortest = std::max(shortest, bins[a]);
-      for (std::uint32_t a : active) bins[a] = shortest;
+      long shortest = 0;
+      for (std::uint32_t a : active) shortest = std::max(shortest, long{bins[a]});
+      shortest = comm().allreduce_max(shortest);
+      for (std::uint32_t a : active) bins[a] = static_cast<int>(shortest);
     }
     // The step an inactive neighbour needs for the signal speed of the pair.
     const auto pair_bin = [&](std::uint32_t a, std::uint32_t b, std::uint32_t s, const Vec<D>& r_ab,
@@ -663,8 +684,29 @@ class Simulation {
       if (std::ldexp(interval, -int{p_.bin[s]}) <= dt) return int{p_.bin[s]};
       return bin_for_time_step(dt, interval);
     };
-    const std::vector<WakeUp>& wake =
-        limit_time_bins(p_, box_, active, paired_, bins, pair_bin, limiter_buffers_);
+    // Distributed: the halo copies active now take their owners' new bins,
+    // round by round, and the wake-ups of inactive copies go to their owners.
+    // (At an interval's start, now = 0, every particle is active.)
+    const bool everyone = comm().allreduce_sum(std::uint64_t{active.size()}) == evolved_count_;
+    std::vector<std::uint32_t> active_copies;
+    for (const std::uint32_t c : domain_.halo_slots())
+      if (!p_.frozen[c] && (everyone || p_.step_begin[c] + p_.step_length[c] == now))
+        active_copies.push_back(c);
+    const auto sync_bins = [&] {
+      if (!distributed()) return false;
+      bool changed = false;
+      domain_.template to_copies<int>([&](std::uint32_t a) { return bins[a]; },
+                                      [&](std::uint32_t c, int bin) {
+                                        changed |= bins[c] != bin;
+                                        bins[c] = bin;
+                                      });
+      return !all_ranks(!changed);
+    };
+    sync_bins();  // the copies' first bins
+    limit_time_bins(p_, box_, active, paired_, bins, pair_bin, limiter_buffers_, active_copies,
+                    sync_bins);
+    if (distributed()) send_wake_ups_to_owners();
+    const std::vector<WakeUp>& wake = limiter_buffers_.wake;
     for (std::uint32_t a : active) {
       p_.bin[a] = static_cast<std::uint8_t>(bins[a]);
       p_.step_begin[a] = now;
@@ -672,7 +714,7 @@ class Simulation {
       half_kick(a, 0.5 * static_cast<double>(p_.step_length[a]) * tick);
     }
     long woken = 0;
-    for (const std::uint32_t s : limiter_buffers_.woken) {
+    for (const std::uint32_t s : limiter_buffers_.woken) {  // this rank's particles
       const Tick end = shortened_step_end(now, std::min(wake[s].end_bin, max_time_bin));
       const Tick old_end = p_.step_begin[s] + p_.step_length[s];
       p_.bin[s] = static_cast<std::uint8_t>(
@@ -691,9 +733,31 @@ class Simulation {
       p_.step_length[s] = end - p_.step_begin[s];
       ++woken;
     }
-    woken_ += woken;
+    woken_ += comm().allreduce_sum(woken);
     check_positive_energy(active);
     timers_.integrate += seconds_since(start);
+  }
+
+  // The limiter's wake-ups of halo copies: merged (the larger bins win) into
+  // their owners' own, and cleared here.
+  void send_wake_ups_to_owners() {
+    std::vector<WakeUp>& wake = limiter_buffers_.wake;
+    std::vector<std::uint32_t>& woken = limiter_buffers_.woken;
+    domain_.template to_owners<WakeUp>(
+        [&](std::uint32_t c) {
+          return wake[c].end_bin >= 0 ? std::optional<WakeUp>(wake[c]) : std::nullopt;
+        },
+        [&](std::uint32_t s, const WakeUp& w) {
+          if (wake[s].end_bin < 0) woken.push_back(s);
+          wake[s].end_bin = std::max(wake[s].end_bin, w.end_bin);
+          wake[s].min_bin = std::max(wake[s].min_bin, w.min_bin);
+        });
+    std::erase_if(woken, [&](std::uint32_t s) {
+      if (!p_.is_halo_copy(s)) return false;
+      wake[s] = WakeUp{};
+      return true;
+    });
+    std::sort(woken.begin(), woken.end());
   }
 
   void half_kick(std::size_t a, double half_dt) {
@@ -705,7 +769,7 @@ class Simulation {
     long negative = 0;
     for (std::uint32_t a : list)
       if (!(p_.u[a] > 0.0)) ++negative;
-    fail_on_non_positive_energy(negative);
+    fail_on_non_positive_energy(comm().allreduce_sum(negative));
   }
 
   void fail_on_non_positive_energy(long count) const {
@@ -718,7 +782,7 @@ class Simulation {
     const auto start = std::chrono::steady_clock::now();
 #pragma omp parallel for
     for (std::size_t a = 0; a < p_.size(); ++a)
-      if (!p_.frozen[a]) drift_particle(a, dt);
+      if (p_.evolved(a)) drift_particle(a, dt);
     timers_.integrate += seconds_since(start);
   }
 
@@ -762,25 +826,29 @@ class Simulation {
   // Without mirror ghosts to renew, the tree is refitted to the drifted
   // positions, and rebuilt (sorted again) once the updates since the last
   // rebuild add up to the particle count.
+  // A distributed run renews its decomposition and halo at every tick; where
+  // one process refits, it keeps the slot order of the last sort.
   std::vector<std::uint32_t> update_forces_at(Tick now, double tick) {
     std::vector<std::uint32_t> active;
     with_ghost_retries([&](double margin, bool first) {
-      if (!has_mirror_walls() && first && updates_since_sort_ < static_cast<double>(p_.size())) {
+      const bool refit =
+          !has_mirror_walls() && first && updates_since_sort_ < static_cast<double>(real_total_);
+      if (refit && !distributed()) {
         const auto start = std::chrono::steady_clock::now();
         tree_.refit(p_.x);
         timers_.tree += seconds_since(start);
       } else {
-        rebuild_tree(margin);
-        updates_since_sort_ = 0.0;
+        rebuild_tree(margin, !refit);
+        if (!refit) updates_since_sort_ = 0.0;
       }
       active.clear();
       for (std::size_t a = 0; a < p_.size(); ++a)
-        if (!p_.frozen[a] && p_.step_begin[a] + p_.step_length[a] == now)
+        if (p_.evolved(a) && p_.step_begin[a] + p_.step_length[a] == now)
           active.push_back(static_cast<std::uint32_t>(a));
       predict_to_tick(now, tick, false, v_predicted_, u_predicted_);
       return evaluate(v_predicted_, u_predicted_, active);
     });
-    updates_since_sort_ += static_cast<double>(active.size());
+    updates_since_sort_ += static_cast<double>(comm().allreduce_sum(std::uint64_t{active.size()}));
     return active;
   }
 
@@ -820,8 +888,8 @@ class Simulation {
   // Block steps: inactive particles are mid-step, so their velocities and
   // energies are predicted to `now` first.
   void log_conserved(double dt, Tick now, double tick) {
-    last_conserved_ =
-        conserved_quantities(p_, [&](std::size_t a) { return at_tick(a, now, tick, true); });
+    last_conserved_ = conserved_quantities(
+        p_, [&](std::size_t a) { return at_tick(a, now, tick, true); }, comm());
     write_conserved_row(dt, last_conserved_);
   }
 
@@ -846,7 +914,7 @@ class Simulation {
     // A distributed run's rows in the order of one process's slots, in
     // consecutive blocks over the ranks.
     Particles<D> gathered;
-    if (distributed()) gathered = rows_in_serial_order(p_, keys_, comm());
+    if (distributed()) gathered = rows_in_serial_order(p_, p_.sort_key, comm());
     const Particles<D>& rows = distributed() ? gathered : p_;
     // Real particles only: ghosts are rebuilt from them.
     for (std::size_t a = 0; a < rows.size(); ++a) {
@@ -1161,7 +1229,6 @@ class Simulation {
   Particles<D> p_;
   Box<D> box_;
   Octree<D> tree_;
-  std::vector<std::uint64_t> keys_;
   GhostReach ghost_reach_;
   std::vector<Vec<D>> v_predicted_;
   std::vector<double> u_predicted_;
@@ -1185,7 +1252,8 @@ class Simulation {
   } loop_start_;
   long woken_ = 0;  // steps cut short by the limiter
   std::size_t last_force_count_ = 0;
-  std::size_t evolved_count_ = 0;  // on all ranks
+  std::size_t evolved_count_ = 0;    // on all ranks
+  std::size_t real_total_ = 0;       // particles (not ghosts) on all ranks
   LimiterBuffers limiter_buffers_;   // block steps: the limiter's per-slot state
   double updates_since_sort_ = 0.0;  // block steps: updates since the tree was sorted
   std::vector<std::vector<std::uint32_t>> paired_;  // force partners of each active particle

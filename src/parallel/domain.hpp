@@ -5,6 +5,7 @@
 // solve. See docs/parallel.md.
 #include <algorithm>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -26,7 +27,7 @@ struct ParticleRecord {
   Vec<D> x, v, a, S;
   double m, rho, u, du, P, cs, h, omega, vsig, divv, pressure_term;
   double N, epsilon, depsilon, thermal_rate, lorentz, enthalpy;
-  std::uint64_t step_begin, step_length;
+  std::uint64_t step_begin, step_length, sort_key;
   float cost;
   std::uint8_t frozen, bin;
 };
@@ -43,7 +44,7 @@ ParticleRecord<D> pack_particle(const Particles<D>& p, std::size_t a, std::uint6
     r.S = p.S[a], r.N = p.N[a], r.epsilon = p.epsilon[a], r.depsilon = p.depsilon[a];
     r.thermal_rate = p.thermal_rate[a], r.lorentz = p.lorentz[a], r.enthalpy = p.enthalpy[a];
   }
-  r.step_begin = p.step_begin[a], r.step_length = p.step_length[a];
+  r.step_begin = p.step_begin[a], r.step_length = p.step_length[a], r.sort_key = p.sort_key[a];
   r.cost = p.cost[a], r.frozen = p.frozen[a], r.bin = p.bin[a];
   return r;
 }
@@ -60,7 +61,7 @@ void unpack_particle(Particles<D>& p, std::size_t a, const ParticleRecord<D>& r)
     p.S[a] = r.S, p.N[a] = r.N, p.epsilon[a] = r.epsilon, p.depsilon[a] = r.depsilon;
     p.thermal_rate[a] = r.thermal_rate, p.lorentz[a] = r.lorentz, p.enthalpy[a] = r.enthalpy;
   }
-  p.step_begin[a] = r.step_begin, p.step_length[a] = r.step_length;
+  p.step_begin[a] = r.step_begin, p.step_length[a] = r.step_length, p.sort_key[a] = r.sort_key;
   p.cost[a] = r.cost, p.frozen[a] = r.frozen, p.bin[a] = r.bin;
   p.ghost_flip[a] = 0, p.ghost_source[a] = 0;
 }
@@ -156,7 +157,7 @@ class Domain {
     double max_h = 0.0;
     for (std::size_t a = 0; a < owned; ++a) max_h = std::max(max_h, p.h[a]);
     gather_radius_ = support * margin * max_h;
-    const std::vector<ParticleRecord<D>> halo = records_for_halo_copies(p);
+    const std::vector<ParticleRecord<D>> halo = records_for_halo_copies(p, &received_counts_);
     append_particles<D>(p, halo);
     received_slots_.resize(halo.size());
     for (std::size_t i = 0; i < halo.size(); ++i) {
@@ -183,6 +184,7 @@ class Domain {
   void forget_halo() {
     for (auto& list : send_slots_) list.clear();
     received_slots_.clear();
+    received_counts_.clear();
   }
 
   // Copies the owners' h, rho and Omega (the h solve's results) onto their
@@ -191,15 +193,47 @@ class Domain {
     struct Solved {
       double h, rho, omega;
     };
-    std::vector<std::vector<Solved>> buckets(send_slots_.size());
+    to_copies<Solved>(
+        [&](std::uint32_t a) {
+          return Solved{p.h[a], p.rho[a], p.omega[a]};
+        },
+        [&](std::uint32_t a, const Solved& s) {
+          p.h[a] = s.h, p.rho[a] = s.rho, p.omega[a] = s.omega;
+        });
+  }
+
+  // Sends value(owner slot) of every particle to each of its halo copies,
+  // stored by store(copy slot, value). Collective.
+  template <class T, class Value, class Store>
+  void to_copies(Value&& value, Store&& store) const {
+    std::vector<std::vector<T>> buckets(send_slots_.size());
     for (std::size_t r = 0; r < send_slots_.size(); ++r)
-      for (const std::uint32_t a : send_slots_[r])
-        buckets[r].push_back({p.h[a], p.rho[a], p.omega[a]});
-    const std::vector<Solved> solved = comm_.alltoallv(buckets);
-    for (std::size_t i = 0; i < solved.size(); ++i) {
-      const std::uint32_t a = received_slots_[i];
-      p.h[a] = solved[i].h, p.rho[a] = solved[i].rho, p.omega[a] = solved[i].omega;
-    }
+      for (const std::uint32_t a : send_slots_[r]) buckets[r].push_back(value(a));
+    const std::vector<T> values = comm_.alltoallv(buckets);
+    for (std::size_t i = 0; i < values.size(); ++i) store(received_slots_[i], values[i]);
+  }
+
+  // The reverse: value(copy slot) of every halo copy goes to its owner,
+  // which merges it by merge(owner slot, value); copies for which value
+  // returns nothing send nothing. Collective.
+  template <class T, class Value, class Merge>
+  void to_owners(Value&& value, Merge&& merge) const {
+    struct Entry {
+      std::uint32_t index;  // in the owner's list of copies held here
+      T value;
+    };
+    std::vector<std::vector<Entry>> buckets(static_cast<std::size_t>(comm_.size()));
+    std::size_t i = 0;
+    for (std::size_t r = 0; r < received_counts_.size(); ++r)
+      for (std::size_t j = 0; j < received_counts_[r]; ++j, ++i)
+        if (const std::optional<T> v = value(received_slots_[i]))
+          buckets[r].push_back({static_cast<std::uint32_t>(j), *v});
+    std::vector<std::size_t> from;
+    const std::vector<Entry> entries = comm_.alltoallv(buckets, &from);
+    std::size_t k = 0;
+    for (std::size_t r = 0; r < from.size(); ++r)
+      for (std::size_t j = 0; j < from[r]; ++j, ++k)
+        merge(send_slots_[r][entries[k].index], entries[k].value);
   }
 
   // Copies every field of the owners' particles onto their halo copies
@@ -218,11 +252,12 @@ class Domain {
  private:
   // Sends every rank the records of the particles it holds copies of;
   // returns those of this rank's copies, in arrival order.
-  std::vector<ParticleRecord<D>> records_for_halo_copies(const Particles<D>& p) const {
+  std::vector<ParticleRecord<D>> records_for_halo_copies(
+      const Particles<D>& p, std::vector<std::size_t>* counts = nullptr) const {
     std::vector<std::vector<ParticleRecord<D>>> buckets(send_slots_.size());
     for (std::size_t r = 0; r < send_slots_.size(); ++r)
       for (const std::uint32_t a : send_slots_[r]) buckets[r].push_back(pack_particle(p, a, 0));
-    return comm_.alltoallv(buckets);
+    return comm_.alltoallv(buckets, counts);
   }
 
   static void mark_halo_copy(Particles<D>& p, std::uint32_t a) {
@@ -233,6 +268,7 @@ class Domain {
   Communicator comm_;
   std::vector<std::vector<std::uint32_t>> send_slots_;  // per rank: own slots it holds copies of
   std::vector<std::uint32_t> received_slots_;           // halo copies, in arrival order
+  std::vector<std::size_t> received_counts_;            // how many came from each rank
   double gather_radius_ = 0.0;
 };
 

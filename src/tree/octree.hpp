@@ -75,14 +75,21 @@ class Octree {
     }
     std::vector<std::uint64_t> keys(n);
     for (std::size_t i = 0; i < n; ++i) keys[i] = morton_key<D>(x[i], frame->lo, frame->size);
-    std::vector<std::uint32_t> order(n);
+    const std::vector<std::uint32_t> order = order_by_key_and_id(keys, ids);
+    keys_out.resize(n);
+    for (std::size_t i = 0; i < n; ++i) keys_out[i] = keys[order[i]];
+    return order;
+  }
+
+  // The order that sorts by key, ties by id if given (otherwise kept as they are).
+  static std::vector<std::uint32_t> order_by_key_and_id(const std::vector<std::uint64_t>& keys,
+                                                        const std::vector<std::uint64_t>* ids) {
+    std::vector<std::uint32_t> order(keys.size());
     std::iota(order.begin(), order.end(), 0u);
     std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
       if (keys[a] != keys[b] || !ids) return keys[a] < keys[b];
       return (*ids)[a] < (*ids)[b];
     });
-    keys_out.resize(n);
-    for (std::size_t i = 0; i < n; ++i) keys_out[i] = keys[order[i]];
     return order;
   }
 

@@ -4,9 +4,10 @@ conserved-quantity log are compared byte for byte against one rank on one
 thread, for 1-4 ranks (oversubscribed on CI's 2 cores) and 1 or 2 threads,
 on the 1D Sod tube (frozen ends), a 2D Sedov blast (periodic), 3D Sedov
 blasts (periodic, and the octant with reflecting walls) and the
-special-relativistic shock tube in 1D and 2D; a run stopped on K
-ranks continues on another number of ranks to the same bytes; what is not
-distributed yet is refused with one line."""
+special-relativistic shock tube in 1D and 2D, with global and (Newtonian)
+block time steps; a run stopped on K ranks continues on another number of
+ranks to the same bytes; SIGTERM stops every rank cleanly; kill -9 leaves
+complete files and a resumable run."""
 
 from __future__ import annotations
 
@@ -36,6 +37,11 @@ CASES = {
     "srshock_1d": ("srshock1d.yaml", ["TimeIntegration:end_time=0.05", "Output:times=[0.025]"]),
     "srshock_2d": ("srshock2d.yaml", ["TimeIntegration:end_time=0.01", "Output:times=[0.005]"]),
 }
+# Block time steps: active sets, the limiter's bins and wake-ups across ranks.
+BLOCK = "TimeIntegration:time_steps=block"
+for name in ("sod_1d", "sedov_2d", "sedov_3d", "sedov_octant_walls"):
+    problem, overrides = CASES[name]
+    CASES[f"{name}_block"] = (problem, [*overrides, BLOCK])
 LAYOUTS = [(1, 2), (2, 1), (2, 2), (3, 1), (4, 1)]  # (ranks, threads) besides (1, 1)
 
 
@@ -114,26 +120,16 @@ def test_timings_report_ranks_and_communication(reference_runs, tmp_path):
     assert timings["communication"]["seconds"] > 0
 
 
+@pytest.mark.parametrize("case", ["sedov_2d", "sedov_2d_block"])
 @pytest.mark.parametrize("first,second", [(2, 3), (3, 1)])
-def test_restart_on_another_number_of_ranks_continues_bitwise(first, second, reference_runs,
-                                                              tmp_path):
-    problem, overrides = CASES["sedov_2d"]
+def test_restart_on_another_number_of_ranks_continues_bitwise(case, first, second,
+                                                              reference_runs, tmp_path):
+    problem, overrides = CASES[case]
     mpi_run(first, 1, problem, tmp_path, [*overrides, "TimeIntegration:stop_after_steps=9"])
     checkpoint = tmp_path / "checkpoint.hdf5"
     assert checkpoint.exists()
     mpi_run(second, 1, problem, tmp_path, overrides, extra=["--restart", str(checkpoint)])
-    assert_same_run(reference_runs("sedov_2d"), tmp_path)
-
-
-def test_block_steps_are_refused_on_several_ranks_with_one_line(tmp_path):
-    out = tmp_path / "out"
-    result = mpi_run(2, 1, "sod.yaml", out, ["TimeIntegration:time_steps=block"], check=False,
-                     timeout=120)
-    assert result.returncode == 2, result.stderr
-    errors = [line for line in result.stderr.splitlines() if line.startswith("kilonova: error:")]
-    assert len(errors) == 1, result.stderr  # rank 0 only
-    assert "time_steps" in errors[0] and "2 ranks" in errors[0], errors[0]
-    assert not out.exists(), "nothing may be written"
+    assert_same_run(reference_runs(case), tmp_path)
 
 
 # Signals and kills of a distributed run: the Sod tube at 6400 particles per
