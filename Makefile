@@ -6,7 +6,7 @@ PYTHON := .venv/bin/python
 PROBLEM ?= problems/sod.yaml
 RUN_DIR ?= out/sod
 
-.PHONY: setup build run test unit-test validation-test validation-report bench format clean
+.PHONY: setup build run test unit-test validation-test validation-report bench bench-scaling format clean
 
 setup:
 	@bash scripts/setup.sh
@@ -41,3 +41,7 @@ validation-report: build
 
 bench: build
 	$(PYTHON) bench/run_bench.py
+
+# MPI strong and weak scaling (docs/scaling.md), about a minute.
+bench-scaling: build
+	$(PYTHON) bench/scaling.py --figure docs/figures/scaling.png
