@@ -86,6 +86,9 @@ target_link_libraries(kilonova PRIVATE kilonova_lib)
 # bench/: the machine's FMA peak and memory bandwidth, for the roofline.
 add_executable(kilonova_roofline bench/roofline.cpp)
 target_link_libraries(kilonova_roofline PRIVATE OpenMP::OpenMP_CXX PkgConfig::FMT)
+# bench/: the cost of the halo's box test per particle and rank (docs/scaling.md).
+add_executable(kilonova_halo_cost bench/halo_cost.cpp)
+target_link_libraries(kilonova_halo_cost PRIVATE kilonova_lib)
 
 if(KILONOVA_BUILD_TESTS)
   enable_testing()

@@ -89,11 +89,17 @@ def plot(results, path: Path) -> None:
              title=f"strong: {results['strong'][0]['case'].split()[-1]} Sedov", xticks=[1, 2])
     left.legend(fontsize=8)
     weak = results["weak"]
-    right.plot([r["ranks"] for r in weak], [r.get("efficiency", 1.0) for r in weak], "o-")
+    right.plot([r["ranks"] for r in weak], [r.get("efficiency", 1.0) for r in weak], "o-",
+               label="measured")
+    cores = os.cpu_count() or 1
+    right.plot([r["ranks"] for r in weak], [min(r["ranks"], cores) / r["ranks"] for r in weak],
+               "k:", label=f"ideal on {cores} cores")
+    right.legend(fontsize=8, loc="lower left")
     for r in weak:
         if r["oversubscribed"]:
-            right.annotate("oversubscribed\n(4 ranks, 2 cores)", (r["ranks"], r["efficiency"]),
-                           textcoords="offset points", xytext=(-60, 10), fontsize=8)
+            right.annotate(f"oversubscribed\n({r['ranks']} ranks, {cores} cores)",
+                           (r["ranks"], r["efficiency"]), textcoords="offset points",
+                           xytext=(-60, 10), fontsize=8)
     right.set(xlabel="ranks", ylabel="weak-scaling efficiency", ylim=(0, 1.1),
               title=f"weak: {weak[0]['particles']} particles per rank", xticks=[1, 2, 4])
     fig.tight_layout()

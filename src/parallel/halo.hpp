@@ -59,9 +59,10 @@ RankExtent<D> rank_extent(std::span<const Vec<D>> x, std::span<const double> h) 
 // the half width. The half width is padded by a few rounding errors so that
 // the distance never exceeds the one to any particle inside the box.
 template <int D>
-double distance2_to_extent(const Box<D>& box, const Vec<D>& x, const RankExtent<D>& e) {
+double distance2_to_extent(const typename Box<D>::Periods& periods, const Vec<D>& x,
+                           const RankExtent<D>& e) {
   const Vec<D> centre = 0.5 * (e.lo + e.hi);
-  const Vec<D> offset = box.separation(x, centre);
+  const Vec<D> offset = periods.separation(x, centre);
   double d2 = 0.0;
   for (int i = 0; i < D; ++i) {
     const double pad = 1e-12 * (std::abs(e.lo[i]) + std::abs(e.hi[i]) + std::abs(x[i]));
@@ -69,6 +70,11 @@ double distance2_to_extent(const Box<D>& box, const Vec<D>& x, const RankExtent<
     if (gap > 0.0) d2 += gap * gap;
   }
   return d2;
+}
+
+template <int D>
+double distance2_to_extent(const Box<D>& box, const Vec<D>& x, const RankExtent<D>& e) {
+  return distance2_to_extent<D>(box.periods(), x, e);
 }
 
 // Indices (ascending) of this rank's particles that each rank needs; empty for
@@ -81,15 +87,19 @@ std::vector<std::vector<std::uint32_t>> halo_send_lists(std::span<const Vec<D>> 
                                                         const Communicator& comm) {
   const std::vector<RankExtent<D>> extents = comm.allgather(rank_extent<D>(x, h));
   const double factor = reach.support * reach.margin;
+  const typename Box<D>::Periods periods = box.periods();
   std::vector<std::vector<std::uint32_t>> lists(extents.size());
+  std::vector<std::uint8_t> near(x.size());
   for (std::size_t r = 0; r < extents.size(); ++r) {
     if (static_cast<int>(r) == comm.rank() || extents[r].count == 0) continue;
     const double gather = factor * extents[r].max_h;
+#pragma omp parallel for schedule(static)
     for (std::size_t j = 0; j < x.size(); ++j) {
       const double radius = std::max(gather, factor * h[j]);
-      if (distance2_to_extent(box, x[j], extents[r]) < radius * radius)
-        lists[r].push_back(static_cast<std::uint32_t>(j));
+      near[j] = distance2_to_extent<D>(periods, x[j], extents[r]) < radius * radius;
     }
+    for (std::size_t j = 0; j < x.size(); ++j)
+      if (near[j]) lists[r].push_back(static_cast<std::uint32_t>(j));
   }
   return lists;
 }
