@@ -135,10 +135,10 @@ struct DensityStats {
   long h_iterations = 0;  // summed over particles
   int max_h_iterations = 0;
   long neighbour_searches = 0;
-  // The widest candidate radius any solve used (a distributed run's halo
-  // must hold every particle within it: candidates outside the kernel still
-  // decide which SIMD lane each term is summed in).
-  double max_search_radius = 0.0;
+  // Per entry of the list, the widest candidate radius its solve used (a
+  // distributed run's halo must hold every particle within it: candidates
+  // outside the kernel still decide which SIMD lane each term is summed in).
+  std::vector<double> search_radius;
   // Solved particles whose h grew past list_reach_margin times its old value:
   // lists recorded in this evaluation may miss them as partners.
   std::vector<std::uint32_t> outgrown;
@@ -225,7 +225,6 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
   DensityStats stats;
   long iterations = 0, searches = 0;
   int max_iterations = 0;
-  double max_radius = 0.0;
   std::atomic<long> failed_id{-1};
   std::vector<std::uint8_t>* touched = records.touched;
   NeighbourLists* lists = records.lists;
@@ -234,10 +233,11 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
   // New smoothing lengths are stored once every walk is done: the walks read
   // the old ones to record scatter partners.
   std::vector<double> solved_h(n);
+  stats.search_radius.assign(n, 0.0);
   // At a fixed h the candidates within the kernel reach are all that is needed.
   const double margin = records.fixed_h ? 1.0 : search_margin;
   const std::vector<WalkGroup<D>> groups = walk_groups<Kernel>(p, active, margin);
-#pragma omp parallel reduction(+ : iterations, searches) reduction(max : max_iterations, max_radius)
+#pragma omp parallel reduction(+ : iterations, searches) reduction(max : max_iterations)
   {
     std::vector<double> r, m;
     std::vector<std::uint32_t> index;
@@ -326,7 +326,7 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
           h_guess = s.h;
           radius = Kernel::support * s.h * search_margin;
         }
-        max_radius = std::max(max_radius, radius);
+        stats.search_radius[k] = radius;
         if (!s.converged) {
           failed_id = static_cast<long>(p.id[a]);
           continue;
@@ -357,7 +357,6 @@ DensityStats compute_density(Particles<D>& p, const Octree<D>& tree, const SphCo
   stats.h_iterations = iterations;
   stats.max_h_iterations = max_iterations;
   stats.neighbour_searches = searches;
-  stats.max_search_radius = max_radius;
   return stats;
 }
 

@@ -486,7 +486,6 @@ class Simulation {
       DensityStats neighbours =
           compute_density<Kernel, D>(p_, tree_, sph_, neighbour_list_, {.fixed_h = true});
       density.h_iterations += neighbours.h_iterations;
-      density.max_search_radius = std::max(density.max_search_radius, neighbours.max_search_radius);
       density.outgrown.insert(density.outgrown.end(), neighbours.outgrown.begin(),
                               neighbours.outgrown.end());
     } else {
@@ -548,8 +547,12 @@ class Simulation {
   // Whether this evaluation's halo held every particle the h solves of all
   // ranks searched, and every kernel they grew to (collective).
   bool halo_held(const DensityStats& density, const std::vector<std::uint32_t>& active) const {
-    bool held = density.max_search_radius <= domain_.gather_radius();
-    for (const std::uint32_t a : active) held &= p_.h[a] <= halo_margin_ * h_before_solve_[a];
+    bool held = true;
+    for (std::size_t k = 0; k < active.size(); ++k) {
+      const std::uint32_t a = active[k];
+      held &= density.search_radius[k] <= domain_.held_radius(a);
+      held &= p_.h[a] <= halo_margin_ * h_before_solve_[a];
+    }
     return all_ranks(held);
   }
 

@@ -153,10 +153,8 @@ class Domain {
   // halo copies. p must hold only this rank's real particles. Collective.
   void add_halo(Particles<D>& p, const Box<D>& box, double support, double margin) {
     const std::size_t owned = p.size();
-    send_slots_ = halo_send_lists<D>(p.x, p.h, box, HaloReach{support, margin}, comm_);
-    double max_h = 0.0;
-    for (std::size_t a = 0; a < owned; ++a) max_h = std::max(max_h, p.h[a]);
-    gather_radius_ = support * margin * max_h;
+    send_slots_ =
+        halo_send_lists<D>(p.x, p.h, box, HaloReach{support, margin}, comm_, &held_radius_);
     const std::vector<ParticleRecord<D>> halo = records_for_halo_copies(p, &received_counts_);
     append_particles<D>(p, halo);
     received_slots_.resize(halo.size());
@@ -166,9 +164,11 @@ class Domain {
     }
   }
 
-  // Every particle within this distance of one of this rank's particles is
-  // held here (since the last add_halo).
-  double gather_radius() const { return gather_radius_; }
+  // Every particle within this distance of this rank's particle in `slot` is
+  // held here (since the last add_halo; 0 for other slots).
+  double held_radius(std::uint32_t slot) const {
+    return slot < held_radius_.size() ? held_radius_[slot] : 0.0;
+  }
 
   // The slots moved (Particles::permute(order)): follow them.
   void after_permute(const std::vector<std::uint32_t>& order) {
@@ -178,6 +178,10 @@ class Domain {
     for (auto& list : send_slots_)
       for (std::uint32_t& a : list) a = new_slot[a];
     for (std::uint32_t& a : received_slots_) a = new_slot[a];
+    std::vector<double> held(order.size(), 0.0);
+    for (std::size_t i = 0; i < order.size(); ++i)
+      if (order[i] < held_radius_.size()) held[i] = held_radius_[order[i]];
+    held_radius_ = std::move(held);
   }
 
   // The halo copies are gone (ghosts removed): nothing to refresh.
@@ -185,6 +189,7 @@ class Domain {
     for (auto& list : send_slots_) list.clear();
     received_slots_.clear();
     received_counts_.clear();
+    held_radius_.clear();
   }
 
   // Copies the owners' h, rho and Omega (the h solve's results) onto their
@@ -269,7 +274,7 @@ class Domain {
   std::vector<std::vector<std::uint32_t>> send_slots_;  // per rank: own slots it holds copies of
   std::vector<std::uint32_t> received_slots_;           // halo copies, in arrival order
   std::vector<std::size_t> received_counts_;            // how many came from each rank
-  double gather_radius_ = 0.0;
+  std::vector<double> held_radius_;  // per slot: the halo's reach around the particle
 };
 
 // The real particles of p in the order of one process's slots (by key, id:

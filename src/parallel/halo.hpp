@@ -1,16 +1,17 @@
 #pragma once
 // Halo identification: which of this rank's particles every other rank needs
 // for its density and force sums, and their exchange. A rank r needs particle
-// j of another rank if j lies within r's gather radius R_r = support x margin
-// x (max h over r's particles) of one of r's particles, or if j's own reach
-// support x margin x h_j touches one of them (scatter: j's kernel covers
-// them). The test here is against r's bounding box (allgathered with its max
-// h), so the halo is a conservative superset of that exact set. The margin
-// covers the growth of h during the h solve.
+// j of another rank if j lies within support x margin x h_i of one of r's
+// particles i (gather), or if j's own reach support x margin x h_j touches
+// one of them (scatter: j's kernel covers them). The test is against boxes
+// of r's particles (a few dozen per rank, consecutive along the curve, each
+// with its largest h), so the halo is a conservative superset of that exact
+// set. The margin covers the growth of h during the h solve.
 //
 // A periodic image of a rank's own particle (a rank whose domain wraps
 // around a periodic axis) is not a halo case: the tree already folds every
 // separation to the minimum image, so such neighbours are found locally.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -77,26 +78,79 @@ double distance2_to_extent(const Box<D>& box, const Vec<D>& x, const RankExtent<
   return distance2_to_extent<D>(box.periods(), x, e);
 }
 
-// Indices (ascending) of this rank's particles that each rank needs; empty for
-// this rank itself. Collective (one allgather). Cost O(n K) per rank: a tree
-// over the ranks' boxes would be the step beyond a few hundred ranks.
+// A rank's particles as boxes of `chunk` consecutive particles (in the
+// order they are stored: a run keeps them along the curve, so consecutive
+// particles are near each other), each with its largest h: much tighter
+// than one box with the rank's largest h where h varies (a blast) or the
+// rank's stretch of curve is not compact. chunk_of[j]: particle j's box.
 template <int D>
-std::vector<std::vector<std::uint32_t>> halo_send_lists(std::span<const Vec<D>> x,
-                                                        std::span<const double> h,
-                                                        const Box<D>& box, HaloReach reach,
-                                                        const Communicator& comm) {
-  const std::vector<RankExtent<D>> extents = comm.allgather(rank_extent<D>(x, h));
+std::vector<RankExtent<D>> chunk_extents(std::span<const Vec<D>> x, std::span<const double> h,
+                                         std::size_t chunk, std::vector<std::uint32_t>& chunk_of) {
+  std::vector<RankExtent<D>> out;
+  chunk_of.resize(x.size());
+  for (std::size_t begin = 0; begin < x.size(); begin += chunk) {
+    const std::size_t count = std::min(x.size() - begin, chunk);
+    std::fill_n(chunk_of.begin() + static_cast<std::ptrdiff_t>(begin), count,
+                static_cast<std::uint32_t>(out.size()));
+    out.push_back(rank_extent<D>(x.subspan(begin, count), h.subspan(begin, count)));
+  }
+  return out;
+}
+
+// Boxes per rank in halo_send_lists: a few dozen, each at least this many
+// particles (their exchange is K x boxes records per rank).
+constexpr std::size_t halo_boxes_per_rank = 64, halo_min_box_particles = 64;
+
+// Indices (ascending) of this rank's particles that each rank needs; empty for
+// this rank itself. Particle j goes to rank r if it lies within
+// max(support x margin x (largest h of the box), support x margin x h_j) of
+// one of r's boxes (chunk_extents): r then holds every particle within
+// support x margin x h of each of its own, where h is the largest of its box
+// (held_radius, per particle, if asked for). Collective (an allgather and an
+// alltoallv of the boxes). Cost O(n K) rank-box tests, and box tests only for
+// the particles near a rank: a tree over the ranks' boxes would be the step
+// beyond a few hundred ranks.
+template <int D>
+std::vector<std::vector<std::uint32_t>> halo_send_lists(
+    std::span<const Vec<D>> x, std::span<const double> h, const Box<D>& box, HaloReach reach,
+    const Communicator& comm, std::vector<double>* held_radius = nullptr) {
   const double factor = reach.support * reach.margin;
+  const std::size_t chunk =
+      std::max(halo_min_box_particles, (x.size() + halo_boxes_per_rank - 1) / halo_boxes_per_rank);
+  std::vector<std::uint32_t> chunk_of;
+  const std::vector<RankExtent<D>> mine = chunk_extents<D>(x, h, chunk, chunk_of);
+  if (held_radius) {
+    held_radius->resize(x.size());
+    for (std::size_t j = 0; j < x.size(); ++j) (*held_radius)[j] = factor * mine[chunk_of[j]].max_h;
+  }
+  // Every rank's boxes, in rank order, and each rank's box around them all.
+  const auto ranks = static_cast<std::size_t>(comm.size());
+  std::vector<std::size_t> counts;
+  const std::vector<RankExtent<D>> boxes =
+      comm.alltoallv(std::vector<std::vector<RankExtent<D>>>(ranks, mine), &counts);
+  const std::vector<RankExtent<D>> extents = comm.allgather(rank_extent<D>(x, h));
   const typename Box<D>::Periods periods = box.periods();
-  std::vector<std::vector<std::uint32_t>> lists(extents.size());
+  std::vector<std::vector<std::uint32_t>> lists(ranks);
   std::vector<std::uint8_t> near(x.size());
-  for (std::size_t r = 0; r < extents.size(); ++r) {
+  std::size_t first_box = 0;
+  for (std::size_t r = 0; r < ranks; ++r) {
+    const std::span<const RankExtent<D>> of_r(boxes.data() + first_box, counts[r]);
+    first_box += counts[r];
     if (static_cast<int>(r) == comm.rank() || extents[r].count == 0) continue;
     const double gather = factor * extents[r].max_h;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 1024)
     for (std::size_t j = 0; j < x.size(); ++j) {
-      const double radius = std::max(gather, factor * h[j]);
-      near[j] = distance2_to_extent<D>(periods, x[j], extents[r]) < radius * radius;
+      const double own = factor * h[j];
+      const double coarse = std::max(gather, own);
+      near[j] = 0;
+      if (!(distance2_to_extent<D>(periods, x[j], extents[r]) < coarse * coarse)) continue;
+      for (const RankExtent<D>& b : of_r) {
+        const double radius = std::max(factor * b.max_h, own);
+        if (distance2_to_extent<D>(periods, x[j], b) < radius * radius) {
+          near[j] = 1;
+          break;
+        }
+      }
     }
     for (std::size_t j = 0; j < x.size(); ++j)
       if (near[j]) lists[r].push_back(static_cast<std::uint32_t>(j));

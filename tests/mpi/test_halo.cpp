@@ -1,8 +1,10 @@
 // Halo identification and exchange on K ranks, against brute force over all
 // particles: the halo a rank receives must hold every other-rank particle
-// within max(R_r, support margin h_j) of one of its own particles (true
-// minimum-image distances, by trying the images), and nothing beyond the
-// same radius from its bounding box. 1D-3D, periodic, open and mixed boxes,
+// within max(support margin h_i, its held radius, support margin h_j) of
+// one of its own particles i (the held radius is what halo_send_lists
+// promises for i; support margin h_i at least) (true
+// minimum-image distances, by trying the images), and nothing beyond
+// support margin max(largest h_i, h_j) from its bounding box. 1D-3D, periodic, open and mixed boxes,
 // uniform and clustered points, varied h.
 #include <gtest/gtest.h>
 
@@ -116,7 +118,9 @@ void check_halo(const Box<D>& box, bool clustered, HSpread hs, std::size_t n, co
   std::vector<Vec<D>> x;
   std::vector<double> h;
   for (const auto& q : owned) x.push_back(q.x), h.push_back(q.h);
-  const auto lists = halo_send_lists<D>(x, h, box, reach, comm);
+  std::vector<double> held;  // per owned particle: the halo holds everything this close
+  const auto lists = halo_send_lists<D>(x, h, box, reach, comm, &held);
+  ASSERT_EQ(held.size(), owned.size());
   EXPECT_TRUE(lists[me].empty());
   const std::vector<Particle<D>> halo = exchange_halo<Particle<D>>(owned, lists, comm);
 
@@ -136,14 +140,17 @@ void check_halo(const Box<D>& box, bool clustered, HSpread hs, std::size_t n, co
     if (owner[j] == me || owned.empty()) continue;
     ++others;
     const Particle<D>& q = everyone[j];
-    const double radius = std::max(factor * my_max_h, factor * q.h);
-    for (const auto& mine : owned)
+    for (std::size_t i = 0; i < owned.size(); ++i) {
+      const Particle<D>& mine = owned[i];
+      const double radius = std::max(std::max(factor * mine.h, held[i]), factor * q.h);
       if (distance2(box, q.x, mine.x) < radius * radius) {
         exact[q.id] = 1, ++exact_count;
         break;
       }
-    // The box criterion, with room for the box's rounding pad.
-    const double loose = radius * (1.0 + 1e-9);
+    }
+    // The rank's box criterion (the boxes of the halo test lie inside the
+    // rank's box and their h below its largest), with room for the rounding pad.
+    const double loose = std::max(factor * my_max_h, factor * q.h) * (1.0 + 1e-9);
     by_box[q.id] = distance2_to_box(box, q.x, lo, hi) < loose * loose;
   }
 
