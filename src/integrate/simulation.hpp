@@ -1006,7 +1006,7 @@ class Simulation {
         "  \"h_iterations_per_particle_step\": {:.4f},\n"
         "  \"neighbours\": {{\"min\": {}, \"max\": {}, \"mean\": {:.2f}}},\n"
         "  \"communication\": {{\"seconds\": {:.6f}, \"bytes\": {}, \"bytes_per_step\": {:.0f}, "
-        "\"collectives_per_step\": {:.1f}, \"halo_copies\": {}}},\n"
+        "\"collectives_per_step\": {:.1f}, \"halo_copies\": {}, \"rebalances\": {}}},\n"
         "  \"peak_rss_bytes\": {},\n  \"peak_rss_bytes_all_ranks\": {}\n}}\n",
         D, Kernel::name, evolved_count_, comm().size(), omp_get_max_threads(),
         time_.block_steps ? "block" : "global", loop_start_.step, steps, updates, woken_, outgrown_,
@@ -1015,7 +1015,7 @@ class Simulation {
         min_neighbours, max_neighbours, interactions / std::max(1.0, force_count), slowest[5],
         bytes, static_cast<double>(bytes) / static_cast<double>(std::max(1L, steps)),
         static_cast<double>(loop_communication_.calls) / static_cast<double>(std::max(1L, steps)),
-        halo_copies, static_cast<long>(slowest[8]), all_rss);
+        halo_copies, domain_.rebalances(), static_cast<long>(slowest[8]), all_rss);
   }
 
   // Peak resident memory of this process image: VmHWM from /proc (Linux), as

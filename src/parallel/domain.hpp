@@ -104,6 +104,7 @@ class Domain {
   explicit Domain(Communicator comm) : comm_(comm) {}
 
   const Communicator& comm() const { return comm_; }
+  long rebalances() const { return rebalances_; }  // balance() calls that moved the cuts
   bool distributed() const { return comm_.size() > 1; }
 
   // Of particles every rank holds identically (the initial conditions, a
@@ -126,7 +127,20 @@ class Domain {
   // cost (p.cost, plus one per particle). p must hold only this rank's real
   // particles; those that stay keep their slots, arrivals are appended.
   // Collective.
+  // The cuts are renewed only when the ranks' measured costs differ by more
+  // than rebalance_tolerance, at the first call and every rebalance_every-th
+  // (so that domains stay compact as particles move): which particles a rank
+  // owns never changes a result, only the work.
   void balance(Particles<D>& p) {
+    double local = 0.0;
+    for (std::size_t a = 0; a < p.size(); ++a) local += 1.0 + static_cast<double>(p.cost[a]);
+    const double largest = comm_.allreduce_max(local);
+    const double mean = comm_.allreduce_sum(local) / comm_.size();
+    const bool due = calls_since_balance_ == 0 || calls_since_balance_ >= rebalance_every;
+    ++calls_since_balance_;
+    if (!due && largest <= rebalance_tolerance * mean) return;
+    calls_since_balance_ = 1;
+    ++rebalances_;
     const auto frame = global_key_frame(p.x, comm_);
     std::vector<std::uint64_t> keys(p.size());
     std::vector<double> costs(p.size());
@@ -270,7 +284,12 @@ class Domain {
     p.ghost_source[a] = a;  // its own source: ghost code sees a ghost of itself
   }
 
+  static constexpr double rebalance_tolerance = 1.05;
+  static constexpr int rebalance_every = 32;
+
   Communicator comm_;
+  int calls_since_balance_ = 0;
+  long rebalances_ = 0;
   std::vector<std::vector<std::uint32_t>> send_slots_;  // per rank: own slots it holds copies of
   std::vector<std::uint32_t> received_slots_;           // halo copies, in arrival order
   std::vector<std::size_t> received_counts_;            // how many came from each rank
