@@ -66,6 +66,37 @@ void unpack_particle(Particles<D>& p, std::size_t a, const ParticleRecord<D>& r)
   p.ghost_flip[a] = 0, p.ghost_source[a] = 0;
 }
 
+// What a Newtonian halo copy needs from its owner (about half a whole
+// record): the state the prediction, the h solve's candidates and the
+// limiter read. rho and Omega follow after the owner's h solve
+// (Domain::refresh_halo); P, c_s and P/(Omega rho^2) are evaluated here.
+template <int D>
+struct HaloRecord {
+  Vec<D> x, v, a;
+  double m, u, du, h;
+  std::uint64_t id, step_begin, step_length, sort_key;
+  std::uint8_t frozen, bin;
+};
+
+template <int D>
+HaloRecord<D> pack_halo_copy(const Particles<D>& p, std::size_t a) {
+  return {p.x[a],  p.v[a],          p.a[a],           p.m[a],        p.u[a],      p.du[a], p.h[a],
+          p.id[a], p.step_begin[a], p.step_length[a], p.sort_key[a], p.frozen[a], p.bin[a]};
+}
+
+// Slot a (already sized) becomes the copy; the fields the record lacks are
+// zero until their refresh or evaluation.
+template <int D>
+void unpack_halo_copy(Particles<D>& p, std::size_t a, const HaloRecord<D>& r) {
+  p.x[a] = r.x, p.v[a] = r.v, p.a[a] = r.a;
+  p.m[a] = r.m, p.u[a] = r.u, p.du[a] = r.du, p.h[a] = r.h;
+  p.id[a] = r.id, p.step_begin[a] = r.step_begin, p.step_length[a] = r.step_length;
+  p.sort_key[a] = r.sort_key, p.frozen[a] = r.frozen, p.bin[a] = r.bin;
+  p.rho[a] = p.omega[a] = p.P[a] = p.cs[a] = p.pressure_term[a] = 0.0;
+  p.vsig[a] = p.divv[a] = 0.0;
+  p.cost[a] = 0.0f;
+}
+
 // Appends the records as real particles.
 template <int D>
 void append_particles(Particles<D>& p, std::span<const ParticleRecord<D>> records) {
@@ -169,10 +200,12 @@ class Domain {
     const std::size_t owned = p.size();
     send_slots_ =
         halo_send_lists<D>(p.x, p.h, box, HaloReach{support, margin}, comm_, &held_radius_);
-    const std::vector<ParticleRecord<D>> halo = records_for_halo_copies(p, &received_counts_);
-    append_particles<D>(p, halo);
-    received_slots_.resize(halo.size());
-    for (std::size_t i = 0; i < halo.size(); ++i) {
+    // The relativistic scheme's copies need its whole state (recovery, kicks).
+    const std::size_t copies =
+        p.relativistic ? append_copies<ParticleRecord<D>>(p, pack_whole, unpack_particle<D>)
+                       : append_copies<HaloRecord<D>>(p, pack_halo_copy<D>, unpack_halo_copy<D>);
+    received_slots_.resize(copies);
+    for (std::size_t i = 0; i < copies; ++i) {
       received_slots_[i] = static_cast<std::uint32_t>(owned + i);
       mark_halo_copy(p, received_slots_[i]);
     }
@@ -258,7 +291,8 @@ class Domain {
   // Copies every field of the owners' particles onto their halo copies
   // (the copies keep their slots and marks). Collective.
   void refresh_halo_copies(Particles<D>& p) const {
-    const std::vector<ParticleRecord<D>> copies = records_for_halo_copies(p);
+    const std::vector<ParticleRecord<D>> copies =
+        records_for_halo_copies<ParticleRecord<D>>(p, pack_whole);
     for (std::size_t i = 0; i < copies.size(); ++i) {
       unpack_particle(p, received_slots_[i], copies[i]);
       mark_halo_copy(p, received_slots_[i]);
@@ -271,12 +305,27 @@ class Domain {
  private:
   // Sends every rank the records of the particles it holds copies of;
   // returns those of this rank's copies, in arrival order.
-  std::vector<ParticleRecord<D>> records_for_halo_copies(
-      const Particles<D>& p, std::vector<std::size_t>* counts = nullptr) const {
-    std::vector<std::vector<ParticleRecord<D>>> buckets(send_slots_.size());
+  template <class Record, class Pack>
+  std::vector<Record> records_for_halo_copies(const Particles<D>& p, Pack&& pack,
+                                              std::vector<std::size_t>* counts = nullptr) const {
+    std::vector<std::vector<Record>> buckets(send_slots_.size());
     for (std::size_t r = 0; r < send_slots_.size(); ++r)
-      for (const std::uint32_t a : send_slots_[r]) buckets[r].push_back(pack_particle(p, a, 0));
+      for (const std::uint32_t a : send_slots_[r]) buckets[r].push_back(pack(p, a));
     return comm_.alltoallv(buckets, counts);
+  }
+
+  // Appends this rank's halo copies (records of type Record); their count.
+  template <class Record, class Pack, class Unpack>
+  std::size_t append_copies(Particles<D>& p, Pack&& pack, Unpack&& unpack) {
+    const std::vector<Record> records = records_for_halo_copies<Record>(p, pack, &received_counts_);
+    const std::size_t first = p.size();
+    p.resize(first + records.size());
+    for (std::size_t i = 0; i < records.size(); ++i) unpack(p, first + i, records[i]);
+    return records.size();
+  }
+
+  static ParticleRecord<D> pack_whole(const Particles<D>& p, std::size_t a) {
+    return pack_particle(p, a, 0);
   }
 
   static void mark_halo_copy(Particles<D>& p, std::uint32_t a) {
