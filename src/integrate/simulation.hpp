@@ -205,10 +205,7 @@ class Simulation {
     }
     wall_seconds_ = seconds_since(wall_start);
     loop_timers_ = difference(timers_, timers_before_loop);
-    loop_communication_ = comm().stats();
-    loop_communication_.seconds -= communication_before_loop.seconds;
-    loop_communication_.bytes -= communication_before_loop.bytes;
-    loop_communication_.calls -= communication_before_loop.calls;
+    loop_communication_ = comm().stats() - communication_before_loop;
     const std::string timings = timings_json();  // collective
     const std::int64_t clamped = clamped_evaluations();
     if (!lead()) return;
@@ -249,8 +246,7 @@ class Simulation {
     h_iterations_ = r.h_iterations;
     last_force_count_ = r.last_force_count, updates_since_sort_ = r.updates_since_sort;
     // The constructor's force evaluation counted clamps of its own.
-    clamps_before_restart_ = 0;
-    clamps_before_restart_ = r.eos_clamped_evaluations - clamped_evaluations();
+    clamps_before_restart_ = r.eos_clamped_evaluations - clamped_by_this_run();
     restart_ = {path, r};
     if (!time_.block_steps) return;
     block_resume_ = BlockPosition{r.block_interval_start, r.block_tick};
@@ -278,9 +274,9 @@ class Simulation {
     c.dimension = D, c.kernel_name = std::string(Kernel::name);
     c.time_steps = time_.block_steps ? "block" : "global";
     c.parameters = params_.flattened();
-    Particles<D> rows;  // a distributed run's rows, gathered in the order of one process's
-    if (distributed()) rows = rows_in_serial_order(p_, p_.sort_key, comm());
-    c.particles = checkpoint_particles(distributed() ? rows : p_);
+    Particles<D> gathered;
+    const Particles<D>& rows = output_rows(gathered);
+    c.particles = checkpoint_particles(rows);
     RunState& r = c.run;
     r.time = t_, r.step = step_, r.snapshot_count = snapshot_count_;
     r.next_output = static_cast<long>(next_output);
@@ -295,11 +291,9 @@ class Simulation {
     r.conserved_log_bytes = lead() ? std::filesystem::file_size(conserved_log_path()) : 0;
     comm().broadcast(r.conserved_log_bytes);
     r.block_interval_start = at.interval_start, r.block_tick = at.now;
-    if (time_.block_steps && !has_mirror_walls()) {
-      const Particles<D>& real = distributed() ? rows : p_;
-      for (std::size_t a = 0; a < real.size(); ++a)
-        if (!real.is_ghost(a)) c.tree_keys.push_back(real.sort_key[a]);
-    }
+    if (time_.block_steps && !has_mirror_walls())
+      for (std::size_t a = 0; a < rows.size(); ++a)
+        if (!rows.is_ghost(a)) c.tree_keys.push_back(rows.sort_key[a]);
     return c;
   }
 
@@ -316,6 +310,15 @@ class Simulation {
   const Communicator& comm() const { return domain_.comm(); }
   bool distributed() const { return domain_.distributed(); }
   bool lead() const { return comm().rank() == 0; }  // writes the text files and prints
+
+  // What this rank writes of a snapshot or checkpoint (collective): p_ (its
+  // ghosts left out), or a distributed run's rows in the order of one
+  // process's slots, this rank's block of them stored in `gathered`.
+  const Particles<D>& output_rows(Particles<D>& gathered) const {
+    if (!distributed()) return p_;
+    gathered = rows_in_serial_order(p_, comm());
+    return gathered;
+  }
 
   // More than one rank: every rank set up the same initial conditions and
   // keeps a share; the first tree build moves them to their owners.
@@ -334,7 +337,10 @@ class Simulation {
 
   // Over all ranks (collective).
   std::int64_t clamped_evaluations() const {
-    return clamps_before_restart_ + comm().allreduce_sum(long{eos_->clamped_evaluations()});
+    return clamps_before_restart_ + clamped_by_this_run();
+  }
+  std::int64_t clamped_by_this_run() const {
+    return comm().allreduce_sum(long{eos_->clamped_evaluations()});
   }
 
   // Called between steps: a checkpoint when the wall-clock interval has
@@ -468,9 +474,9 @@ class Simulation {
     // drifted density.
     tree_.update_h_max(p_.h);  // the walk records scatter partners by the tree's h_max
     if (distributed()) save_before_solve();
+    last_force_count_ = comm().allreduce_sum(std::uint64_t{active.size()});
     DensityStats density;
-    // Block steps: some particles (on some rank) inactive.
-    if (comm().allreduce_sum(std::uint64_t{active.size()}) < evolved_count_) {
+    if (last_force_count_ < evolved_count_) {  // block steps: some particles inactive
       touched_.assign(p_.size(), 0);
       density = compute_density<Kernel, D>(p_, tree_, sph_, active, {&touched_, &lists_});
       if (distributed())  // halo copies touched here are summed by their owners
@@ -510,7 +516,6 @@ class Simulation {
     const ForceStats forces = compute_forces<Kernel, D>(
         p_, velocity, u, tree_, sph_, active, time_.block_steps ? &paired_ : nullptr, &lists_);
     last_forces_ = forces;
-    last_force_count_ = active.size();
     for (std::size_t k = 0; k < active.size(); ++k)
       p_.cost[active[k]] = static_cast<float>(lists_.complete(k) ? lists_.of(k).size() : 0);
     timers_.forces += seconds_since(start);
@@ -602,7 +607,7 @@ class Simulation {
     // At an interval's start every particle is synchronised, and the last
     // force evaluation was of all.
     std::vector<std::uint32_t> active = evolved_particles(p_);
-    if (!resume && last_force_count_ != active.size())
+    if (!resume && last_force_count_ != evolved_count_)
       throw std::logic_error("block steps: an interval must start with every particle's forces");
     if (!resume) start_block_steps(active, now, target - interval_start, tick);
     while (now < ticks_per_interval) {
@@ -631,7 +636,7 @@ class Simulation {
       timers_.integrate += seconds_since(kick);
       check_periodic_reach(false);
       ++step_;
-      const std::uint64_t active_count = comm().allreduce_sum(std::uint64_t{active.size()});
+      const std::size_t active_count = last_force_count_;  // on all ranks
       updates_ += static_cast<double>(active_count);
       const double dt = static_cast<double>(shortest) * tick;
       log_conserved(dt, now, tick);
@@ -690,7 +695,7 @@ class Simulation {
     // Distributed: the halo copies active now take their owners' new bins,
     // round by round, and the wake-ups of inactive copies go to their owners.
     // (At an interval's start, now = 0, every particle is active.)
-    const bool everyone = comm().allreduce_sum(std::uint64_t{active.size()}) == evolved_count_;
+    const bool everyone = last_force_count_ == evolved_count_;
     std::vector<std::uint32_t> active_copies;
     for (const std::uint32_t c : domain_.halo_slots())
       if (!p_.frozen[c] && (everyone || p_.step_begin[c] + p_.step_length[c] == now))
@@ -851,7 +856,7 @@ class Simulation {
       predict_to_tick(now, tick, false, v_predicted_, u_predicted_);
       return evaluate(v_predicted_, u_predicted_, active);
     });
-    updates_since_sort_ += static_cast<double>(comm().allreduce_sum(std::uint64_t{active.size()}));
+    updates_since_sort_ += static_cast<double>(last_force_count_);
     return active;
   }
 
@@ -914,11 +919,8 @@ class Simulation {
     s.kernel_support = Kernel::support;
     s.parameters = params_.flattened();
     s.units = read_units(params_);
-    // A distributed run's rows in the order of one process's slots, in
-    // consecutive blocks over the ranks.
     Particles<D> gathered;
-    if (distributed()) gathered = rows_in_serial_order(p_, p_.sort_key, comm());
-    const Particles<D>& rows = distributed() ? gathered : p_;
+    const Particles<D>& rows = output_rows(gathered);
     // Real particles only: ghosts are rebuilt from them.
     for (std::size_t a = 0; a < rows.size(); ++a) {
       if (rows.is_ghost(a)) continue;
@@ -976,20 +978,19 @@ class Simulation {
   std::string timings_json() const {
     const double updates = loop_updates();
     StepTimers phases = loop_timers_;
-    std::array<double, 9> slowest{
-        phases.tree,      phases.density,   phases.forces,
-        phases.integrate, phases.io,        loop_communication_.seconds,
-        wall_seconds_,    startup_seconds_, static_cast<double>(peak_resident_bytes())};
+    const auto rss = static_cast<std::uint64_t>(peak_resident_bytes());
+    std::array<double, 9> slowest{phases.tree,      phases.density,   phases.forces,
+                                  phases.integrate, phases.io,        loop_communication_.seconds,
+                                  wall_seconds_,    startup_seconds_, static_cast<double>(rss)};
     comm().allreduce(std::span<double>(slowest), Reduction::max);
     phases = {slowest[0], slowest[1], slowest[2], slowest[3], slowest[4]};
     const auto bytes = comm().allreduce_sum(loop_communication_.bytes);
     const auto halo_copies = comm().allreduce_sum(std::uint64_t{domain_.halo_slots().size()});
-    const auto all_rss = comm().allreduce_sum(static_cast<std::uint64_t>(peak_resident_bytes()));
+    const auto all_rss = comm().allreduce_sum(rss);
     const long min_neighbours = comm().allreduce_min(long{last_forces_.min_neighbours});
     const long max_neighbours = comm().allreduce_max(long{last_forces_.max_neighbours});
     const double interactions =
         comm().allreduce_sum(static_cast<double>(last_forces_.interactions));
-    const double force_count = comm().allreduce_sum(static_cast<double>(last_force_count_));
     const long steps = step_ - loop_start_.step;
     const double wall = slowest[6], io = slowest[4];
     const double compute = std::max(1e-12, wall - io);
@@ -1012,8 +1013,8 @@ class Simulation {
         time_.block_steps ? "block" : "global", loop_start_.step, steps, updates, woken_, outgrown_,
         wall, slowest[7], updates > 0.0 ? updates / compute : 0.0, phases.tree, phases.density,
         phases.forces, phases.integrate, phases.io, loop_h_iterations() / std::max(1.0, updates),
-        min_neighbours, max_neighbours, interactions / std::max(1.0, force_count), slowest[5],
-        bytes, static_cast<double>(bytes) / static_cast<double>(std::max(1L, steps)),
+        min_neighbours, max_neighbours, interactions / std::max<double>(1, last_force_count_),
+        slowest[5], bytes, static_cast<double>(bytes) / static_cast<double>(std::max(1L, steps)),
         static_cast<double>(loop_communication_.calls) / static_cast<double>(std::max(1L, steps)),
         halo_copies, domain_.rebalances(), static_cast<long>(slowest[8]), all_rss);
   }
@@ -1072,21 +1073,23 @@ class Simulation {
                      "special_relativistic; allowed: periodic, frozen, open");
     p_.relativistic = true;
     p_.resize(p_.size());
-    const std::vector<std::uint32_t>* active = nullptr;
-    std::vector<std::uint32_t> evolved;
     std::vector<double> prescribed_rho, prescribed_u;
     with_ghost_retries([&](double margin, bool) {
       rebuild_tree(margin);
-      evolved = evolved_particles(p_);
-      active = &evolved;
       prescribed_rho = p_.rho, prescribed_u = p_.u;
-      if (distributed()) save_before_solve();
-      const DensityStats density = compute_density<Kernel, D>(p_, tree_, sph_, *active);
-      if (!solved_within_halo(density, *active)) return Evaluation::halo_outgrown;
-      count_solves(density);
-      return Evaluation::done;
+      return solve_density(evolved_particles(p_));
     });
     initialise_relativistic_state(p_, prescribed_rho, prescribed_u, *eos_);
+  }
+
+  // h and rho of `active` (no records): halo_outgrown, with the state
+  // restored, if on some rank a solve searched beyond the halo.
+  Evaluation solve_density(const std::vector<std::uint32_t>& active) {
+    if (distributed()) save_before_solve();
+    const DensityStats density = compute_density<Kernel, D>(p_, tree_, sph_, active);
+    if (!solved_within_halo(density, active)) return Evaluation::halo_outgrown;
+    count_solves(density);
+    return Evaluation::done;
   }
 
   // `list` and, in a distributed run, the halo copies of evolved particles.
@@ -1122,10 +1125,8 @@ class Simulation {
   Evaluation evaluate_relativistic(std::vector<Vec<D>>& velocity, std::vector<double>& u,
                                    const std::vector<std::uint32_t>& active) {
     auto start = std::chrono::steady_clock::now();
-    if (distributed()) save_before_solve();
-    const DensityStats density = compute_density<Kernel, D>(p_, tree_, sph_, active);
-    if (!solved_within_halo(density, active)) return Evaluation::halo_outgrown;
-    count_solves(density);
+    last_force_count_ = comm().allreduce_sum(std::uint64_t{active.size()});
+    if (const Evaluation solved = solve_density(active); solved != Evaluation::done) return solved;
     // Halo copies are recovered here as their owners recover them (the
     // same N, S, epsilon and first guess of P): the forces read their v and P.
     const std::vector<std::uint32_t> recovered = with_evolved_halo_copies(active);
@@ -1135,7 +1136,6 @@ class Simulation {
     timers_.density += seconds_since(start);
     start = std::chrono::steady_clock::now();
     last_forces_ = compute_sr_forces<Kernel, D>(p_, velocity, tree_, sph_, active);
-    last_force_count_ = active.size();
     timers_.forces += seconds_since(start);
     return Evaluation::done;
   }
@@ -1253,12 +1253,12 @@ class Simulation {
     double updates = 0.0;
     double h_iterations = 0.0;
   } loop_start_;
-  long woken_ = 0;  // steps cut short by the limiter
-  std::size_t last_force_count_ = 0;
-  std::size_t evolved_count_ = 0;    // on all ranks
-  std::size_t real_total_ = 0;       // particles (not ghosts) on all ranks
-  LimiterBuffers limiter_buffers_;   // block steps: the limiter's per-slot state
-  double updates_since_sort_ = 0.0;  // block steps: updates since the tree was sorted
+  long woken_ = 0;                    // steps cut short by the limiter
+  std::size_t last_force_count_ = 0;  // particles of the last force evaluation, on all ranks
+  std::size_t evolved_count_ = 0;     // on all ranks
+  std::size_t real_total_ = 0;        // particles (not ghosts) on all ranks
+  LimiterBuffers limiter_buffers_;    // block steps: the limiter's per-slot state
+  double updates_since_sort_ = 0.0;   // block steps: updates since the tree was sorted
   std::vector<std::vector<std::uint32_t>> paired_;  // force partners of each active particle
   std::vector<std::uint8_t> touched_;               // within an active particle's kernel
   std::vector<std::uint32_t> neighbour_list_;       // inactive particles among them

@@ -34,6 +34,11 @@ struct CommunicationStats {
   double seconds = 0.0;
   std::uint64_t bytes = 0;
   std::uint64_t calls = 0;
+
+  // What was spent between `before` and this.
+  CommunicationStats operator-(const CommunicationStats& before) const {
+    return {seconds - before.seconds, bytes - before.bytes, calls - before.calls};
+  }
 };
 
 class Communicator {

@@ -1,10 +1,11 @@
 #pragma once
 // A distributed run's particles: which rank owns which (cost-balanced cuts
-// of the Morton curve, renewed before every tree build), the halo copies of
-// other ranks' particles a rank's sums need, and their refresh after the h
-// solve. See docs/parallel.md.
+// of the Morton curve, renewed when the ranks' work drifts apart), the halo
+// copies of other ranks' particles a rank's sums need, and the exchanges
+// between owners and copies. See docs/parallel.md.
 #include <algorithm>
 #include <cstdint>
+#include <numeric>
 #include <optional>
 #include <span>
 #include <vector>
@@ -157,14 +158,14 @@ class Domain {
   // curve, the stretches cut so that each rank carries the same measured
   // cost (p.cost, plus one per particle). p must hold only this rank's real
   // particles; those that stay keep their slots, arrivals are appended.
-  // Collective.
-  // The cuts are renewed only when the ranks' measured costs differ by more
-  // than rebalance_tolerance, at the first call and every rebalance_every-th
-  // (so that domains stay compact as particles move): which particles a rank
-  // owns never changes a result, only the work.
+  // The cuts are renewed only when the ranks' costs differ by more than
+  // rebalance_tolerance, at the first call and every rebalance_every-th (so
+  // that domains stay compact as particles move): which particles a rank
+  // owns never changes a result, only the work. Collective.
   void balance(Particles<D>& p) {
-    double local = 0.0;
-    for (std::size_t a = 0; a < p.size(); ++a) local += 1.0 + static_cast<double>(p.cost[a]);
+    std::vector<double> costs(p.size());
+    for (std::size_t a = 0; a < p.size(); ++a) costs[a] = 1.0 + static_cast<double>(p.cost[a]);
+    const double local = std::accumulate(costs.begin(), costs.end(), 0.0);
     const double largest = comm_.allreduce_max(local);
     const double mean = comm_.allreduce_sum(local) / comm_.size();
     const bool due = calls_since_balance_ == 0 || calls_since_balance_ >= rebalance_every;
@@ -174,11 +175,8 @@ class Domain {
     ++rebalances_;
     const auto frame = global_key_frame(p.x, comm_);
     std::vector<std::uint64_t> keys(p.size());
-    std::vector<double> costs(p.size());
-    for (std::size_t a = 0; a < p.size(); ++a) {
+    for (std::size_t a = 0; a < p.size(); ++a)
       keys[a] = morton_key<D>(p.x[a], frame.lo, frame.size);
-      costs[a] = 1.0 + static_cast<double>(p.cost[a]);
-    }
     const std::vector<std::uint64_t> splitters = choose_splitters(keys, costs, comm_);
     std::vector<std::vector<ParticleRecord<D>>> leaving(static_cast<std::size_t>(comm_.size()));
     std::vector<std::uint8_t> stays(p.size());
@@ -202,8 +200,11 @@ class Domain {
         halo_send_lists<D>(p.x, p.h, box, HaloReach{support, margin}, comm_, &held_radius_);
     // The relativistic scheme's copies need its whole state (recovery, kicks).
     const std::size_t copies =
-        p.relativistic ? append_copies<ParticleRecord<D>>(p, pack_whole, unpack_particle<D>)
-                       : append_copies<HaloRecord<D>>(p, pack_halo_copy<D>, unpack_halo_copy<D>);
+        p.relativistic
+            ? append_copies<ParticleRecord<D>>(
+                  p, [](const Particles<D>& q, std::size_t a) { return pack_particle(q, a, 0); },
+                  unpack_particle<D>)
+            : append_copies<HaloRecord<D>>(p, pack_halo_copy<D>, unpack_halo_copy<D>);
     received_slots_.resize(copies);
     for (std::size_t i = 0; i < copies; ++i) {
       received_slots_[i] = static_cast<std::uint32_t>(owned + i);
@@ -258,10 +259,7 @@ class Domain {
   // stored by store(copy slot, value). Collective.
   template <class T, class Value, class Store>
   void to_copies(Value&& value, Store&& store) const {
-    std::vector<std::vector<T>> buckets(send_slots_.size());
-    for (std::size_t r = 0; r < send_slots_.size(); ++r)
-      for (const std::uint32_t a : send_slots_[r]) buckets[r].push_back(value(a));
-    const std::vector<T> values = comm_.alltoallv(buckets);
+    const std::vector<T> values = from_owners<T>(value);
     for (std::size_t i = 0; i < values.size(); ++i) store(received_slots_[i], values[i]);
   }
 
@@ -291,41 +289,37 @@ class Domain {
   // Copies every field of the owners' particles onto their halo copies
   // (the copies keep their slots and marks). Collective.
   void refresh_halo_copies(Particles<D>& p) const {
-    const std::vector<ParticleRecord<D>> copies =
-        records_for_halo_copies<ParticleRecord<D>>(p, pack_whole);
-    for (std::size_t i = 0; i < copies.size(); ++i) {
-      unpack_particle(p, received_slots_[i], copies[i]);
-      mark_halo_copy(p, received_slots_[i]);
-    }
+    to_copies<ParticleRecord<D>>([&](std::uint32_t a) { return pack_particle(p, a, 0); },
+                                 [&](std::uint32_t c, const ParticleRecord<D>& r) {
+                                   unpack_particle(p, c, r);
+                                   mark_halo_copy(p, c);
+                                 });
   }
 
   // The slots of the halo copies (arrival order).
   const std::vector<std::uint32_t>& halo_slots() const { return received_slots_; }
 
  private:
-  // Sends every rank the records of the particles it holds copies of;
-  // returns those of this rank's copies, in arrival order.
-  template <class Record, class Pack>
-  std::vector<Record> records_for_halo_copies(const Particles<D>& p, Pack&& pack,
-                                              std::vector<std::size_t>* counts = nullptr) const {
-    std::vector<std::vector<Record>> buckets(send_slots_.size());
+  // Sends every rank value(slot) of the particles it holds copies of;
+  // returns those for this rank's copies, in arrival order (and how many
+  // came from each rank, if asked).
+  template <class T, class Value>
+  std::vector<T> from_owners(Value&& value, std::vector<std::size_t>* counts = nullptr) const {
+    std::vector<std::vector<T>> buckets(send_slots_.size());
     for (std::size_t r = 0; r < send_slots_.size(); ++r)
-      for (const std::uint32_t a : send_slots_[r]) buckets[r].push_back(pack(p, a));
+      for (const std::uint32_t a : send_slots_[r]) buckets[r].push_back(value(a));
     return comm_.alltoallv(buckets, counts);
   }
 
-  // Appends this rank's halo copies (records of type Record); their count.
+  // Appends this rank's halo copies, sent as records of type Record; their count.
   template <class Record, class Pack, class Unpack>
   std::size_t append_copies(Particles<D>& p, Pack&& pack, Unpack&& unpack) {
-    const std::vector<Record> records = records_for_halo_copies<Record>(p, pack, &received_counts_);
+    const std::vector<Record> records =
+        from_owners<Record>([&](std::uint32_t a) { return pack(p, a); }, &received_counts_);
     const std::size_t first = p.size();
     p.resize(first + records.size());
     for (std::size_t i = 0; i < records.size(); ++i) unpack(p, first + i, records[i]);
     return records.size();
-  }
-
-  static ParticleRecord<D> pack_whole(const Particles<D>& p, std::size_t a) {
-    return pack_particle(p, a, 0);
   }
 
   static void mark_halo_copy(Particles<D>& p, std::uint32_t a) {
@@ -345,19 +339,18 @@ class Domain {
   std::vector<double> held_radius_;  // per slot: the halo's reach around the particle
 };
 
-// The real particles of p in the order of one process's slots (by key, id:
-// `keys` per slot, from the last tree sort), cut into consecutive blocks
-// over the ranks (collective): what this rank writes of a snapshot or a
-// checkpoint, at its offset. Ghosts and halo copies are left out.
+// The real particles of p in the order of one process's slots (by sort key
+// and id), cut into consecutive blocks over the ranks (collective): what this
+// rank writes of a snapshot or a checkpoint, at its offset. Ghosts and halo
+// copies are left out.
 template <int D>
-Particles<D> rows_in_serial_order(const Particles<D>& p, const std::vector<std::uint64_t>& keys,
-                                  const Communicator& comm) {
+Particles<D> rows_in_serial_order(const Particles<D>& p, const Communicator& comm) {
   std::vector<ParticleRecord<D>> records;
   std::vector<std::uint64_t> row_keys;
   for (std::size_t a = 0; a < p.size(); ++a) {
     if (p.is_ghost(a)) continue;
-    records.push_back(pack_particle(p, a, keys[a]));
-    row_keys.push_back(keys[a]);
+    records.push_back(pack_particle(p, a, p.sort_key[a]));
+    row_keys.push_back(p.sort_key[a]);
   }
   const std::vector<double> counts(records.size(), 1.0);
   const std::vector<std::uint64_t> splitters = choose_splitters(row_keys, counts, comm);

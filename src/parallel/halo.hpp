@@ -55,6 +55,19 @@ RankExtent<D> rank_extent(std::span<const Vec<D>> x, std::span<const double> h) 
   return e;
 }
 
+// The box around boxes (their largest h, their total count).
+template <int D>
+RankExtent<D> enclosing_extent(std::span<const RankExtent<D>> boxes) {
+  RankExtent<D> e = rank_extent<D>(std::span<const Vec<D>>(), std::span<const double>());
+  for (const RankExtent<D>& b : boxes) {
+    for (int i = 0; i < D; ++i)
+      e.lo[i] = std::min(e.lo[i], b.lo[i]), e.hi[i] = std::max(e.hi[i], b.hi[i]);
+    e.max_h = std::max(e.max_h, b.max_h);
+    e.count += b.count;
+  }
+  return e;
+}
+
 // Squared distance from x to the box [lo, hi] or, on periodic axes, to its
 // nearest image: per axis, the minimum-image offset from the box centre less
 // the half width. The half width is padded by a few rounding errors so that
@@ -106,8 +119,8 @@ constexpr std::size_t halo_boxes_per_rank = 64, halo_min_box_particles = 64;
 // max(support x margin x (largest h of the box), support x margin x h_j) of
 // one of r's boxes (chunk_extents): r then holds every particle within
 // support x margin x h of each of its own, where h is the largest of its box
-// (held_radius, per particle, if asked for). Collective (an allgather and an
-// alltoallv of the boxes). Cost O(n K) rank-box tests, and box tests only for
+// (held_radius, per particle, if asked for). Collective (one alltoallv of
+// the boxes). Cost O(n K) rank-box tests, and box tests only for
 // the particles near a rank: a tree over the ranks' boxes would be the step
 // beyond a few hundred ranks.
 template <int D>
@@ -123,12 +136,11 @@ std::vector<std::vector<std::uint32_t>> halo_send_lists(
     held_radius->resize(x.size());
     for (std::size_t j = 0; j < x.size(); ++j) (*held_radius)[j] = factor * mine[chunk_of[j]].max_h;
   }
-  // Every rank's boxes, in rank order, and each rank's box around them all.
+  // Every rank's boxes, in rank order.
   const auto ranks = static_cast<std::size_t>(comm.size());
   std::vector<std::size_t> counts;
   const std::vector<RankExtent<D>> boxes =
       comm.alltoallv(std::vector<std::vector<RankExtent<D>>>(ranks, mine), &counts);
-  const std::vector<RankExtent<D>> extents = comm.allgather(rank_extent<D>(x, h));
   const typename Box<D>::Periods periods = box.periods();
   std::vector<std::vector<std::uint32_t>> lists(ranks);
   std::vector<std::uint8_t> near(x.size());
@@ -136,14 +148,15 @@ std::vector<std::vector<std::uint32_t>> halo_send_lists(
   for (std::size_t r = 0; r < ranks; ++r) {
     const std::span<const RankExtent<D>> of_r(boxes.data() + first_box, counts[r]);
     first_box += counts[r];
-    if (static_cast<int>(r) == comm.rank() || extents[r].count == 0) continue;
-    const double gather = factor * extents[r].max_h;
+    const RankExtent<D> whole = enclosing_extent<D>(of_r);  // the first, coarse test
+    if (static_cast<int>(r) == comm.rank() || whole.count == 0) continue;
+    const double gather = factor * whole.max_h;
 #pragma omp parallel for schedule(dynamic, 1024)
     for (std::size_t j = 0; j < x.size(); ++j) {
       const double own = factor * h[j];
       const double coarse = std::max(gather, own);
       near[j] = 0;
-      if (!(distance2_to_extent<D>(periods, x[j], extents[r]) < coarse * coarse)) continue;
+      if (!(distance2_to_extent<D>(periods, x[j], whole) < coarse * coarse)) continue;
       for (const RankExtent<D>& b : of_r) {
         const double radius = std::max(factor * b.max_h, own);
         if (distance2_to_extent<D>(periods, x[j], b) < radius * radius) {
