@@ -29,6 +29,12 @@ from .snapshot import CONSERVED_LOG_NAME, Snapshot, read_conserved_log
 from .srriemann import ExactSRRiemannSolver, RelativisticState
 
 CURVE_POINTS = 2001
+# The plotting grids get a point on each side of every discontinuity, this
+# fraction of the grid's extent away from it: far above round-off, so that the
+# exact solution is sampled on a definite side of the jump whatever the last
+# bit of the recomputed similarity coordinate, and far below what a plot shows,
+# so that the drawn profile still jumps vertically.
+JUMP_OFFSET = 1e-9
 
 # Blast comparisons: the seed's bins of width 0.0025 in the unit box, as a
 # fraction of the domain; particles out to this multiple of the exact shock
@@ -122,6 +128,27 @@ def _select_region(coordinate: np.ndarray, region: Tuple[float, float]) -> np.nd
 def _curve_grid(coordinate: np.ndarray) -> np.ndarray:
     """A fine grid over the particles' extent, to draw the exact solution."""
     return np.linspace(np.min(coordinate), np.max(coordinate), CURVE_POINTS)
+
+
+def _with_jumps(grid: np.ndarray, jumps) -> np.ndarray:
+    """``grid`` with a point just before and just after each discontinuity.
+
+    The points lie ``JUMP_OFFSET`` of the grid's extent from each jump
+    strictly inside the grid (less where two jumps, or a jump and an end of
+    the grid, are closer than four offsets), so the exact solution is
+    evaluated clearly on either side of it and the drawn profile jumps
+    vertically.  Placing the jump itself on the grid would not do: whether
+    the solution there is the inner or the outer state depends on the last
+    bit of its position, recomputed by the solver as (x - x0) / t.
+    """
+    lower, upper = float(grid[0]), float(grid[-1])
+    inside = np.unique([float(x) for x in jumps if lower < x < upper])
+    if inside.size == 0:
+        return grid
+    gaps = np.diff(np.concatenate([[lower], inside, [upper]]))
+    offset = min(JUMP_OFFSET * (upper - lower), 0.25 * float(np.min(gaps)))
+    sides = np.concatenate([inside - offset, inside + offset])
+    return np.unique(np.concatenate([grid, sides]))
 
 
 def _tube_region(
@@ -363,16 +390,12 @@ def energy_drift(directory: Path, time: float) -> Optional[float]:
 
 
 def _blast_curve(radius: np.ndarray, shock_radius: float) -> np.ndarray:
-    """A grid from the centre past the particles, with the shock on it twice.
-
-    The shock radius appears as itself and as the next larger float, so the
-    drawn exact profile jumps vertically at the shock instead of along a
-    slanted segment.
+    """A grid from the centre past the particles, with points just inside and
+    just outside the shock (``_with_jumps``), so the drawn exact profile jumps
+    vertically at the shock instead of along a slanted segment.
     """
     outer = max(float(np.max(radius)), BLAST_REGION_FACTOR * shock_radius)
-    grid = np.linspace(0.0, outer, CURVE_POINTS)
-    jump = [shock_radius, np.nextafter(shock_radius, np.inf)]
-    return np.unique(np.concatenate([grid, jump]))
+    return _with_jumps(np.linspace(0.0, outer, CURVE_POINTS), [shock_radius])
 
 
 def compare_sedov(
@@ -509,30 +532,37 @@ def _srshock_state(snapshot: Snapshot, side: str) -> RelativisticState:
     )
 
 
+def _discontinuities(solver: ExactSRRiemannSolver, time: float, interface: float):
+    """Positions at ``time`` of the contact and of the shocks, computed once.
+
+    Returns (contact, left shock or None, right shock or None), from
+    ``solver.wave_positions``; the shell bounds and the plotting grid's jumps
+    both use these same floats.
+    """
+    positions = solver.wave_positions(time, interface)
+    left = positions["left_head"] if solver.left_wave.is_shock else None
+    right = positions["right_head"] if solver.right_wave.is_shock else None
+    return positions["contact"], left, right
+
+
 def _shocked_shell(
-    solver: ExactSRRiemannSolver, time: float, interface: float
+    solver: ExactSRRiemannSolver, contact: float, left_shock, right_shock
 ) -> Tuple[Optional[Tuple[float, float]], Optional[float]]:
-    """Bounds at ``time`` and exact rest-frame density of the shocked shell.
+    """Bounds and exact rest-frame density of the shocked shell.
 
     The right wave's shell (contact to shock) when that is a shock, as in the
     standard problem, else the left one's; (None, None) without a shock.
     """
-    contact = interface + solver.contact_speed * time
-    if solver.right_wave.is_shock:
-        shock = interface + solver.right_wave.shock_speed * time
-        return (contact, shock), solver.density_star_right
-    if solver.left_wave.is_shock:
-        shock = interface + solver.left_wave.shock_speed * time
-        return (shock, contact), solver.density_star_left
+    if right_shock is not None:
+        return (contact, right_shock), solver.density_star_right
+    if left_shock is not None:
+        return (left_shock, contact), solver.density_star_left
     return None, None
 
 
 def _discontinuity_curve(coordinate: np.ndarray, jumps) -> np.ndarray:
-    """The plotting grid with each discontinuity on it twice (see _blast_curve)."""
-    grid = _curve_grid(coordinate)
-    inside = [x for x in jumps if grid[0] < x < grid[-1]]
-    points = [grid] + [np.array([x, np.nextafter(x, np.inf)]) for x in inside]
-    return np.unique(np.concatenate(points))
+    """The plotting grid with points either side of each discontinuity (``_with_jumps``)."""
+    return _with_jumps(_curve_grid(coordinate), jumps)
 
 
 def compare_srshock(
@@ -562,12 +592,9 @@ def compare_srshock(
     evolved = ~snapshot.frozen
     x = snapshot.coordinates[evolved, 0]
     time = snapshot.time
-    shell, shell_density_exact = _shocked_shell(solver, time, interface)
-    jumps = [interface + solver.contact_speed * time] + [
-        interface + wave.shock_speed * time
-        for wave in (solver.left_wave, solver.right_wave)
-        if wave.is_shock
-    ]
+    contact, left_shock, right_shock = _discontinuities(solver, time, interface)
+    shell, shell_density_exact = _shocked_shell(solver, contact, left_shock, right_shock)
+    jumps = [edge for edge in (left_shock, contact, right_shock) if edge is not None]
     curve_x = _discontinuity_curve(x, jumps)
 
     def exact_fields(positions):

@@ -121,6 +121,30 @@ SOD_PARAMETERS = {
 }
 
 
+def points_away_from_discontinuities(x, solver, t, x0, tolerance=1e-9):
+    """The points of x farther than ``tolerance`` from the contact and the shocks.
+
+    At a discontinuity the sampled state depends on the last bit of the
+    point's similarity coordinate (x - x0) / t; a mirrored or boosted solver
+    computes the same wave position a different way, so tests that compare
+    two solvers point by point drop such points.  ``solver`` is either exact
+    Riemann solver (Newtonian or special-relativistic).
+    """
+    x = np.asarray(x, dtype=float)
+    jumps = [x0 + solver.contact_speed * t] + [
+        x0 + wave.shock_speed * t
+        for wave in (solver.left_wave, solver.right_wave)
+        if wave.is_shock
+    ]
+    return x[np.all([np.abs(x - jump) > tolerance for jump in jumps], axis=0)]
+
+
+@pytest.fixture
+def away_from_discontinuities():
+    """``away_from_discontinuities(x, solver, t, x0)``: see points_away_from_discontinuities."""
+    return points_away_from_discontinuities
+
+
 @pytest.fixture
 def sod_parameters():
     """Parameters of the standard Sod shock tube, as the engine stores them."""

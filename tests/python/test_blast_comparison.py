@@ -273,6 +273,27 @@ def test_comparison_object(blast_run):
     assert np.nanmax(comparison.binned.means["density"]) == comparison.peak_density
 
 
+def test_exact_curve_jumps_at_the_shock(blast_run):
+    """The drawn exact density jumps at R from the post-shock value to the ambient one.
+
+    The curve's nearest points below and above R must lie within 1e-6 of its
+    extent (far above round-off, far below the grid's spacing), so the check
+    does not ask any point to agree with R in the last bit.
+    """
+    comparison = compare_snapshot(read_snapshot(blast_run() / "snapshot_0001.hdf5"))
+    density = next(p for p in comparison.profiles if p.name == "density")
+    radius = comparison.shock_radius_exact
+    curve = comparison.curve_coordinate
+    tolerance = 1e-6 * (curve[-1] - curve[0])
+    below = np.flatnonzero(curve < radius)[-1]
+    above = np.flatnonzero(curve > radius)[0]
+    assert radius - curve[below] < tolerance and curve[above] - radius < tolerance
+    post_shock = comparison.solution.post_shock(comparison.time).density
+    assert density.exact_on_curve[below] == pytest.approx(post_shock, rel=1e-6)
+    assert density.exact_on_curve[above] == comparison.solution.density
+    assert post_shock > 3.9 * comparison.solution.density
+
+
 def test_table_output(capsys, blast_run):
     run = blast_run()
     assert main(["compare", str(run)]) == 0

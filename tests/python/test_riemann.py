@@ -129,14 +129,14 @@ MIRROR_CASES = [
 
 
 @pytest.mark.parametrize("left, right", MIRROR_CASES)
-def test_mirror_symmetry(left, right):
+def test_mirror_symmetry(left, right, away_from_discontinuities):
     """Reflecting x -> -x swaps the states and reverses the velocities."""
     gamma, x0, t = 1.4, 0.3, 0.012
     original = ExactRiemannSolver(GasState(*left), GasState(*right), gamma)
     mirrored = ExactRiemannSolver(
         GasState(*right).mirrored(), GasState(*left).mirrored(), gamma
     )
-    x = np.linspace(-0.7, 1.3, 1013)
+    x = away_from_discontinuities(np.linspace(-0.7, 1.3, 1013), original, t, x0)
     density, velocity, pressure = original.sample(x, t, x0)
     density_m, velocity_m, pressure_m = mirrored.sample(2.0 * x0 - x, t, x0)
     np.testing.assert_allclose(density_m, density, rtol=1e-12)

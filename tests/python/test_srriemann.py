@@ -241,13 +241,13 @@ def mirrored(state):
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_mirror_symmetry(name):
+def test_mirror_symmetry(name, away_from_discontinuities):
     """Reflecting x -> -x swaps the states and reverses the velocities."""
     left, right = CASES[name]
     x0, t = 0.3, 0.25
     original = solve(left, right, GAMMA)
     reflected = solve(mirrored(right), mirrored(left), GAMMA)
-    x = np.linspace(-0.7, 1.3, 1013)
+    x = away_from_discontinuities(np.linspace(-0.7, 1.3, 1013), original, t, x0)
     a = original.sample(x, t, x0)
     b = reflected.sample(2.0 * x0 - x, t, x0)
     np.testing.assert_allclose(b.density, a.density, rtol=1e-12)

@@ -113,11 +113,17 @@ def compare_json(capsys, *arguments):
 
 
 def expected_shell_count(x, margin=3.0 * SMOOTHING_LENGTH):
+    """Particles more than ``margin`` inside both shell bounds.
+
+    The count is computed here as x > contact + margin, the comparison as
+    x - contact > margin: they can only differ for a particle within
+    round-off of a bound, so none may lie within 1e-9 of one.
+    """
     solver = solve((10.0, 0.0, 40.0 / 3.0), (1.0, 0.0, 1e-6), GAMMA)
     positions = solver.wave_positions(TIME, 0.5)
-    return int(np.count_nonzero(
-        (x > positions["contact"] + margin) & (x < positions["right_head"] - margin)
-    ))
+    lower, upper = positions["contact"] + margin, positions["right_head"] - margin
+    assert np.min(np.abs(x - lower)) > 1e-9 and np.min(np.abs(x - upper)) > 1e-9
+    return int(np.count_nonzero((x > lower) & (x < upper)))
 
 
 def test_snapshot_reader_keeps_the_scheme_datasets(srshock_run):
@@ -203,10 +209,18 @@ def test_initial_snapshot_has_no_shell(capsys, srshock_run):
     assert result["shell_density_error"] is None
 
 
-def test_density_parameters_are_computing_frame_densities(capsys, srshock_run):
-    """With moving states the set-up's density N gives the rest density N / W."""
+def test_density_parameters_are_computing_frame_densities(capsys, srshock_run,
+                                                         away_from_discontinuities):
+    """With moving states the set-up's density N gives the rest density N / W.
+
+    The comparison's solver starts from n = N sqrt(1 - v^2), which may differ
+    from this test's n in the last bit, and so may its wave positions: no
+    particle may sit within round-off of a contact or shock.
+    """
     left = (10.0, 0.3, 40.0 / 3.0)  # rest density, velocity, pressure
     right = (1.0, -0.2, 1e-6)
+    x = tube_positions()
+    assert away_from_discontinuities(x, solve(left, right, GAMMA), TIME, 0.5).size == x.size
 
     def boosted(x, time):
         return exact_fields(x, time, left, right)
@@ -287,12 +301,29 @@ def test_compare_with_plot_writes_png_and_json(srshock_run, compare_with_plot):
 
 
 def test_exact_curve_jumps_at_the_contact_and_shock(srshock_run):
+    """The drawn exact n jumps at both shell bounds: n*_L -> n*_R at the contact,
+    n*_R -> n_R at the shock.
+
+    The curve's nearest points below and above each bound must lie within a
+    tolerance (1e-6 of the tube's length, far above round-off and far below
+    the grid's spacing) and hold the states of either side.  Nothing here
+    asks the curve's points and the bound to agree in the last bit.
+    """
     comparison = compare_snapshot(read_snapshot(srshock_run() / "snapshot_0001.hdf5"))
     density = next(p for p in comparison.profiles if p.name == "rest_density")
+    solver = comparison.solver
     low, high = comparison.shell
     curve = comparison.curve_coordinate
-    for bound in (low, high):
-        before = density.exact_on_curve[curve <= bound][-1]
-        after = density.exact_on_curve[curve > bound][0]
-        assert curve[curve > bound][0] == np.nextafter(bound, np.inf)
+    tolerance = 1e-6 * (curve[-1] - curve[0])
+    sides = {
+        low: (solver.density_star_left, solver.density_star_right),
+        high: (solver.density_star_right, solver.right_state.density),
+    }
+    for bound, (expected_before, expected_after) in sides.items():
+        below = np.flatnonzero(curve < bound)[-1]
+        above = np.flatnonzero(curve > bound)[0]
+        assert bound - curve[below] < tolerance and curve[above] - bound < tolerance
+        before, after = density.exact_on_curve[below], density.exact_on_curve[above]
+        assert before == pytest.approx(expected_before, rel=1e-12)
+        assert after == pytest.approx(expected_after, rel=1e-12)
         assert abs(after - before) > 1.0
