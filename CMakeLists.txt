@@ -22,6 +22,7 @@ find_package(OpenMP REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(YAMLCPP REQUIRED IMPORTED_TARGET yaml-cpp)
 pkg_check_modules(FMT REQUIRED IMPORTED_TARGET fmt)
+find_package(nlohmann_json 3 REQUIRED)  # Debian: nlohmann-json3-dev (timings.json)
 # MPI (domain decomposition and halo exchange, src/parallel/): on by default
 # when an MPI compiler wrapper is found. Without it src/parallel/ runs as a
 # single rank, so the serial build needs no MPI at all.
@@ -57,7 +58,8 @@ list(FILTER KILONOVA_LIB_SOURCES EXCLUDE REGEX ".*/src/app/main\\.cpp$")
 add_library(kilonova_lib STATIC ${KILONOVA_LIB_SOURCES})
 target_include_directories(kilonova_lib PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(kilonova_lib PUBLIC OpenMP::OpenMP_CXX ${KILONOVA_HDF5_TARGET}
-                                          PkgConfig::YAMLCPP PkgConfig::FMT)
+                                          PkgConfig::YAMLCPP PkgConfig::FMT
+                                          nlohmann_json::nlohmann_json)
 if(KILONOVA_MPI)
   target_link_libraries(kilonova_lib PUBLIC MPI::MPI_CXX)
   target_compile_definitions(kilonova_lib PUBLIC KILONOVA_HAVE_MPI=1 KILONOVA_PARALLEL_HDF5=1)

@@ -9,8 +9,9 @@
 #include "core/error.hpp"
 #include "core/units.hpp"
 #include "eos/eos.hpp"
+#include "gravity/external_potential.hpp"
 #include "hydro/sph_config.hpp"
-#include "integrate/run_config.hpp"
+#include "driver/run_config.hpp"
 #include "problems/problem.hpp"
 
 namespace kilonova {
@@ -44,6 +45,7 @@ ParameterSchema build_schema(const RawParameters& raw) {
   declare_unit_parameters(schema);
   declare_boundary_parameters(schema);
   declare_run_parameters(schema);
+  declare_external_potential_parameters(schema);
   return schema;
 }
 

@@ -14,7 +14,7 @@
 #include "app/lattice_report.hpp"
 #include "app/run.hpp"
 #include "core/error.hpp"
-#include "integrate/stop_request.hpp"
+#include "driver/stop_request.hpp"
 #include "kilonova/version.hpp"
 #include "parallel/communicator.hpp"
 

@@ -1,6 +1,6 @@
 #pragma once
 #include "core/params.hpp"
-#include "integrate/simulation.hpp"
+#include "driver/simulation.hpp"
 
 namespace kilonova {
 

@@ -4,61 +4,83 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/fields.hpp"
 #include "core/vec.hpp"
 
 namespace kilonova {
 
+// The C++ type holding one field of every particle.
+template <int D, FieldType type, FieldShape shape>
+struct FieldStorage;
+template <int D>
+struct FieldStorage<D, FieldType::f64, FieldShape::vector> {
+  using type = std::vector<Vec<D>>;
+};
+template <int D>
+struct FieldStorage<D, FieldType::f64, FieldShape::scalar> {
+  using type = std::vector<double>;
+};
+template <int D>
+struct FieldStorage<D, FieldType::f32, FieldShape::scalar> {
+  using type = std::vector<float>;
+};
+template <int D>
+struct FieldStorage<D, FieldType::u64, FieldShape::scalar> {
+  using type = std::vector<std::uint64_t>;
+};
+template <int D>
+struct FieldStorage<D, FieldType::u32, FieldShape::scalar> {
+  using type = std::vector<std::uint32_t>;
+};
+template <int D>
+struct FieldStorage<D, FieldType::u8, FieldShape::scalar> {
+  using type = std::vector<std::uint8_t>;
+};
+
+// One member per field of the table (core/fields.hpp), named as there: x, v,
+// a, m, rho, u, du, P, cs, h, omega, vsig, divv, pressure_term, id, frozen,
+// the block-step bins, the ghost bookkeeping, and the special-relativistic
+// N, S, epsilon, depsilon, thermal_rate, lorentz, enthalpy (m is then the
+// baryon number nu and rho the rest-frame density n).
+// Mirror ghosts of reflecting walls: bit i of ghost_flip set = mirrored along
+// axis i (0 for a real particle); ghost_source = slot of the real particle.
+// A distributed run's halo copies (particles of other ranks) carry
+// halo_copy in ghost_flip and are their own source: like ghosts they are
+// neighbours only, and their frozen flag is that of the original.
 template <int D>
 struct Particles {
-  std::vector<Vec<D>> x;      // position
-  std::vector<Vec<D>> v;      // velocity
-  std::vector<Vec<D>> a;      // acceleration (relativistic scheme: dS/dt)
-  std::vector<double> m;      // mass
-  std::vector<double> rho;    // density
-  std::vector<double> u;      // specific internal energy
-  std::vector<double> du;     // du/dt
-  std::vector<double> P;      // pressure
-  std::vector<double> cs;     // sound speed
-  std::vector<double> h;      // smoothing length
-  std::vector<double> omega;  // grad-h factor 1 + h/(D rho) drho/dh (1 for frozen particles)
-  std::vector<double> vsig;   // maximum signal velocity over neighbours
-  std::vector<double> divv;   // velocity divergence (SPH estimate), to drift rho and h
-  // P/(Omega rho^2) of the last force evaluation (relativistic: P/(Omega N^2)).
-  std::vector<double> pressure_term;
-  std::vector<std::uint64_t> id;
-  std::vector<std::uint8_t> frozen;  // 1: not evolved (frozen layer, or mirror ghost)
-  // Mirror ghosts of reflecting walls: bit i of ghost_flip set = mirrored along
-  // axis i (0 for a real particle); ghost_source = slot of the real particle.
-  // A distributed run's halo copies (particles of other ranks) carry
-  // halo_copy in ghost_flip and are their own source: like ghosts they are
-  // neighbours only, and their frozen flag is that of the original.
-  std::vector<std::uint8_t> ghost_flip;
-  std::vector<std::uint32_t> ghost_source;
-  // Block time steps: the particle's time bin (step = interval / 2^bin) and its
-  // current step on the integer timeline, [step_begin, step_begin + step_length).
-  std::vector<std::uint8_t> bin;
-  std::vector<std::uint64_t> step_begin, step_length;
-  // Work of the particle's last force evaluation (its neighbour count): the
-  // weight a distributed run balances its ranks by.
-  std::vector<float> cost;
-  // Morton key of the last tree sort: slots stay in (sort_key, id) order
-  // until the next sort, while the tree is refitted to moved particles.
-  std::vector<std::uint64_t> sort_key;
-  // Special-relativistic scheme only (empty in Newtonian runs, so they pay
-  // nothing): computing-frame baryon density N (m is then the baryon number
-  // nu and rho the rest-frame density n), canonical momentum S and energy
-  // epsilon per baryon, the dissipative part of d(epsilon)/dt, the rate of
-  // epsilon beyond v.dS/dt of the last kick, the Lorentz factor and the
-  // enthalpy per baryon w = 1 + u + P/n.
-  bool relativistic = false;
-  std::vector<double> N;
-  std::vector<Vec<D>> S;
-  std::vector<double> epsilon, depsilon, thermal_rate, lorentz, enthalpy;
+#define KILONOVA_FIELD_MEMBER(member, element, shape, ...) \
+  typename FieldStorage<D, FieldType::element, FieldShape::shape>::type member;
+  KILONOVA_PARTICLE_FIELDS(KILONOVA_FIELD_MEMBER)
+#undef KILONOVA_FIELD_MEMBER
+
+  // The field groups this store holds: its scheme's (field_group::newtonian
+  // or relativistic), and field_group::potential where the run has one; the
+  // other fields stay empty, so a run pays only for its own.
+  unsigned stored = field_group::newtonian;
+
+  bool stores(const FieldInfo& field) const { return (field.groups & stored) != 0; }
+
+  // Holds the fields of `groups` from now on (sized like the others).
+  void store_groups(unsigned groups) {
+    stored = groups;
+    resize(size());
+  }
+
+  // f(field array, FieldInfo) for every field of the table this store holds.
+  template <class F>
+  void for_each_field(F&& f) {
+    visit_fields(*this, f);
+  }
+  template <class F>
+  void for_each_field(F&& f) const {
+    visit_fields(*this, f);
+  }
 
   std::size_t size() const { return x.size(); }
 
   void resize(std::size_t n) {
-    for_each_field([n](auto& field) { field.resize(n); });
+    for_each_field([n](auto& field, const FieldInfo&) { field.resize(n); });
   }
 
   static constexpr std::uint8_t halo_copy = 0x80;
@@ -75,7 +97,7 @@ struct Particles {
   // Reorders every field so that new slot i holds old slot order[i]; ghost
   // sources follow their particles.
   void permute(const std::vector<std::uint32_t>& order) {
-    for_each_field([&order](auto& field) {
+    for_each_field([&order](auto& field, const FieldInfo&) {
       auto copy = field;
       for (std::size_t i = 0; i < order.size(); ++i) field[i] = copy[order[i]];
     });
@@ -93,7 +115,7 @@ struct Particles {
     for (std::size_t i = 0; i < size(); ++i)
       if (keep(i)) kept.push_back(static_cast<std::uint32_t>(i));
     if (kept.size() == size()) return;
-    for_each_field([&kept](auto& field) {
+    for_each_field([&kept](auto& field, const FieldInfo&) {
       for (std::size_t i = 0; i < kept.size(); ++i) field[i] = field[kept[i]];
       field.resize(kept.size());
     });
@@ -107,12 +129,13 @@ struct Particles {
   }
 
  private:
-  template <class F>
-  void for_each_field(F&& f) {
-    f(x), f(v), f(a), f(m), f(rho), f(u), f(du), f(P), f(cs), f(h), f(omega), f(vsig), f(divv),
-        f(pressure_term), f(id), f(frozen), f(ghost_flip), f(ghost_source), f(bin), f(step_begin),
-        f(step_length), f(cost), f(sort_key);
-    if (relativistic) f(N), f(S), f(epsilon), f(depsilon), f(thermal_rate), f(lorentz), f(enthalpy);
+  template <class Self, class F>
+  static void visit_fields(Self& self, F& f) {
+    std::size_t k = 0;
+#define KILONOVA_VISIT_FIELD(member, ...)                                   \
+  if (const FieldInfo& info = particle_field(k++); self.stores(info)) f(self.member, info);
+    KILONOVA_PARTICLE_FIELDS(KILONOVA_VISIT_FIELD)
+#undef KILONOVA_VISIT_FIELD
   }
 };
 

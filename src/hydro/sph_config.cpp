@@ -1,15 +1,24 @@
 #include "hydro/sph_config.hpp"
 
+#include "core/fields.hpp"
 #include "core/params.hpp"
 #include "kernels/kernels.hpp"
 
 namespace kilonova {
 
+namespace {
+std::vector<std::string> scheme_name_list() {
+  std::vector<std::string> names;
+  for (const SchemeName& s : scheme_names) names.emplace_back(s.name);
+  return names;
+}
+}  // namespace
+
 void declare_sph_parameters(ParameterSchema& schema) {
   schema.add(string_param("SPH", "scheme", "newtonian",
                           "newtonian: seed eqs. 1-9; special_relativistic: Rosswog (2010) with "
                           "c = 1 (docs/relativity.md)",
-                          {"newtonian", "special_relativistic"}));
+                          scheme_name_list()));
   schema.add(at_least(real_param("SPH", "sr_dissipation", 0.5,
                                  "special_relativistic: dissipation parameter K (Chow & "
                                  "Monaghan 1997, signal speeds from the relativistic "
@@ -54,7 +63,7 @@ SphConfig read_sph_config(const Parameters& params) {
   config.grad_h = params.boolean("SPH", "grad_h");
   config.h_tolerance = params.real("SPH", "h_tolerance");
   config.h_max_iterations = static_cast<int>(params.integer("SPH", "h_max_iterations"));
-  config.special_relativistic = params.string("SPH", "scheme") == "special_relativistic";
+  config.scheme = params.string("SPH", "scheme");
   config.sr_dissipation = params.real("SPH", "sr_dissipation");
   return config;
 }

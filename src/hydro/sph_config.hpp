@@ -19,7 +19,7 @@ struct SphConfig {
   double h_tolerance = 1e-10;  // relative convergence of the h iteration (Newton: the
                                // returned h is then exact to round-off)
   int h_max_iterations = 50;
-  bool special_relativistic = false;  // SPH:scheme: Rosswog (2010) SR SPH instead of Newtonian
+  std::string scheme = "newtonian";  // SPH:scheme (driver/make_scheme.hpp)
   double sr_dissipation = 0.5;        // K of the SR scheme's Chow-Monaghan dissipation
 };
 

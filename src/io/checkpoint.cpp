@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 #include <stdexcept>
+#include <variant>
 
 #include "core/error.hpp"
 #include "core/params.hpp"
@@ -19,7 +20,7 @@ namespace kilonova {
 namespace {
 
 constexpr const char* format_name = "kilonova checkpoint";
-constexpr int format_version = 1;
+constexpr int format_version = 2;  // 2: columns of the field table, Scheme
 
 using hdf5::create_group, hdf5::read_attribute, hdf5::read_string_attribute, hdf5::RowBlock,
     hdf5::Rows, hdf5::write_attribute, hdf5::write_string_attribute;
@@ -80,92 +81,61 @@ RunState read_run_state(hid_t file) {
   return r;
 }
 
-// Throws std::logic_error unless every array has one row per particle
-// (m.size()), and tree_keys one as well or, if `has_tree_keys` is false, none.
-void check_lengths(const Checkpoint& c, bool has_tree_keys) {
-  const CheckpointParticles& p = c.particles;
-  const std::size_t n = p.size(), d = static_cast<std::size_t>(p.dimension);
-  const auto check = [&](std::size_t values, std::size_t columns, const char* name) {
-    if (values != columns * n)
-      throw std::logic_error(std::string("checkpoint: ") + name + " has the wrong length");
-  };
-  for (const auto& [name, field] :
-       {std::pair{"Position", &p.x}, {"Velocity", &p.v}, {"Acceleration", &p.a}})
-    check(field->size(), d, name);
-  for (const auto& [name, field] : {std::pair{"Density", &p.rho},
-                                    {"InternalEnergy", &p.u},
-                                    {"InternalEnergyRate", &p.du},
-                                    {"Pressure", &p.P},
-                                    {"SoundSpeed", &p.cs},
-                                    {"SmoothingLength", &p.h},
-                                    {"GradHFactor", &p.omega},
-                                    {"SignalVelocity", &p.vsig},
-                                    {"VelocityDivergence", &p.divv}})
-    check(field->size(), 1, name);
-  for (const auto& [name, field] : {std::pair{"ParticleIDs", &p.id},
-                                    {"StepBegin", &p.step_begin},
-                                    {"StepLength", &p.step_length}})
-    check(field->size(), 1, name);
-  check(p.frozen.size(), 1, "Frozen");
-  check(p.bin.size(), 1, "TimeBin");
-  check(c.tree_keys.size(), has_tree_keys ? 1 : 0, "TreeKeys");
+// The checkpoint columns of a store of `field_groups` in a `dimension`-D run, empty.
+std::vector<FieldColumn> expected_columns(unsigned field_groups, int dimension) {
+  std::vector<FieldColumn> columns;
+  for (std::size_t k = 0; k < particle_field_count; ++k) {
+    const FieldInfo& field = particle_field(k);
+    if (field.in(field_group::checkpoint) && field.in(field_groups))
+      columns.push_back(empty_column(field, field.width(dimension)));
+  }
+  return columns;
 }
 
-void write_particles(hid_t file, const CheckpointParticles& p, const Rows& rows) {
+// Throws std::logic_error unless the particle columns are those of the
+// scheme, each with one row per particle.
+void check_columns(const Checkpoint& c) {
+  const std::vector<FieldColumn> expected = expected_columns(c.field_groups, c.dimension);
+  if (c.particles.size() != expected.size())
+    throw std::logic_error("checkpoint: the particle columns are not those of the scheme");
+  const std::size_t n = c.particle_count();
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    const FieldColumn &have = c.particles[k], &want = expected[k];
+    if (have.name != want.name || have.width != want.width ||
+        have.values.index() != want.values.index())
+      throw std::logic_error("checkpoint: column " + have.name + " is not the scheme's " +
+                             want.name);
+    if (have.value_count() != n * have.width)
+      throw std::logic_error("checkpoint: " + have.name + " has the wrong length");
+  }
+}
+
+void write_particles(hid_t file, const std::vector<FieldColumn>& columns, const Rows& rows) {
   hid_t group = create_group(file, "/Particles");
-  const hsize_t d = static_cast<hsize_t>(p.dimension);
-  write_array(group, "Position", p.x, d, rows);
-  write_array(group, "Velocity", p.v, d, rows);
-  write_array(group, "Acceleration", p.a, d, rows);
-  write_array(group, "Mass", p.m, 1, rows);
-  write_array(group, "Density", p.rho, 1, rows);
-  write_array(group, "InternalEnergy", p.u, 1, rows);
-  write_array(group, "InternalEnergyRate", p.du, 1, rows);
-  write_array(group, "Pressure", p.P, 1, rows);
-  write_array(group, "SoundSpeed", p.cs, 1, rows);
-  write_array(group, "SmoothingLength", p.h, 1, rows);
-  write_array(group, "GradHFactor", p.omega, 1, rows);
-  write_array(group, "SignalVelocity", p.vsig, 1, rows);
-  write_array(group, "VelocityDivergence", p.divv, 1, rows);
-  write_array(group, "ParticleIDs", p.id, 1, rows);
-  write_array(group, "Frozen", p.frozen, 1, rows);
-  write_array(group, "TimeBin", p.bin, 1, rows);
-  write_array(group, "StepBegin", p.step_begin, 1, rows);
-  write_array(group, "StepLength", p.step_length, 1, rows);
+  for (const FieldColumn& c : columns)
+    std::visit([&](const auto& values) { write_array(group, c.name.c_str(), values, c.width, rows); },
+               c.values);
   H5Gclose(group);
 }
 
-CheckpointParticles read_particles(hid_t file, int dimension, const RowBlock& rows) {
+std::vector<FieldColumn> read_particles(hid_t file, unsigned field_groups, int dimension,
+                                        const RowBlock& rows) {
   hid_t group = hdf5::check_id(H5Gopen2(file, "/Particles", H5P_DEFAULT), "/Particles");
-  CheckpointParticles p;
-  p.dimension = dimension;
-  const std::size_t d = static_cast<std::size_t>(dimension);
+  std::vector<FieldColumn> columns = expected_columns(field_groups, dimension);
   try {
-    using hdf5::read_dataset;
-    p.x = read_dataset<double>(group, "Position", rows, d);
-    p.v = read_dataset<double>(group, "Velocity", rows, d);
-    p.a = read_dataset<double>(group, "Acceleration", rows, d);
-    p.m = read_dataset<double>(group, "Mass", rows, 1);
-    p.rho = read_dataset<double>(group, "Density", rows, 1);
-    p.u = read_dataset<double>(group, "InternalEnergy", rows, 1);
-    p.du = read_dataset<double>(group, "InternalEnergyRate", rows, 1);
-    p.P = read_dataset<double>(group, "Pressure", rows, 1);
-    p.cs = read_dataset<double>(group, "SoundSpeed", rows, 1);
-    p.h = read_dataset<double>(group, "SmoothingLength", rows, 1);
-    p.omega = read_dataset<double>(group, "GradHFactor", rows, 1);
-    p.vsig = read_dataset<double>(group, "SignalVelocity", rows, 1);
-    p.divv = read_dataset<double>(group, "VelocityDivergence", rows, 1);
-    p.id = read_dataset<std::uint64_t>(group, "ParticleIDs", rows, 1);
-    p.frozen = read_dataset<std::uint8_t>(group, "Frozen", rows, 1);
-    p.bin = read_dataset<std::uint8_t>(group, "TimeBin", rows, 1);
-    p.step_begin = read_dataset<std::uint64_t>(group, "StepBegin", rows, 1);
-    p.step_length = read_dataset<std::uint64_t>(group, "StepLength", rows, 1);
+    for (FieldColumn& c : columns)
+      std::visit(
+          [&](auto& values) {
+            using T = typename std::decay_t<decltype(values)>::value_type;
+            values = hdf5::read_dataset<T>(group, c.name.c_str(), rows, c.width);
+          },
+          c.values);
   } catch (...) {
     H5Gclose(group);
     throw;
   }
   H5Gclose(group);
-  return p;
+  return columns;
 }
 
 // Everything but the particle rows, and of those part `part` of `parts`.
@@ -185,6 +155,8 @@ Checkpoint read_open_checkpoint(hid_t file, int part, int parts) {
     c.dimension = read_attribute<int>(header, "Dimension");
     c.kernel_name = read_string_attribute(header, "KernelName");
     c.time_steps = read_string_attribute(header, "TimeSteps");
+    c.scheme = read_string_attribute(header, "Scheme");
+    c.field_groups = read_attribute<unsigned>(header, "FieldGroups");
     count = read_attribute<std::uint64_t>(header, "ParticleCount");
   } catch (...) {
     H5Gclose(header);
@@ -202,9 +174,8 @@ Checkpoint read_open_checkpoint(hid_t file, int part, int parts) {
   }
   H5Gclose(parameters);
   const RowBlock rows = hdf5::even_share(count, part, parts);
-  c.particles = read_particles(file, c.dimension, rows);
-  if (H5Lexists(file, "/TreeKeys", H5P_DEFAULT) > 0)
-    c.tree_keys = hdf5::read_dataset<std::uint64_t>(file, "/TreeKeys", rows, 1);
+  if (!(c.field_groups & field_group::every_scheme)) throw std::runtime_error("bad FieldGroups");
+  c.particles = read_particles(file, c.field_groups, c.dimension, rows);
   return c;
 }
 
@@ -239,11 +210,9 @@ bool same_parameter_value(const std::string& a, const std::string& b) {
 }  // namespace
 
 void write_checkpoint(const std::string& path, const Checkpoint& c, const Communicator& comm) {
-  // Tree keys are stored if any rank has some (a rank may have no particles).
-  const bool has_tree_keys = comm.allreduce_max(static_cast<long>(!c.tree_keys.empty())) != 0;
   // A rank's bad input fails every rank before the first collective HDF5 call.
-  hdf5::on_every_rank(comm, [&] { check_lengths(c, has_tree_keys); });
-  const RowBlock rows = hdf5::row_block(c.particles.size(), comm);
+  hdf5::on_every_rank(comm, [&] { check_columns(c); });
+  const RowBlock rows = hdf5::row_block(c.particle_count(), comm);
   hdf5::AtomicFile file(path, comm);
   hid_t header = create_group(file.id(), "/Header");
   write_string_attribute(header, "Format", format_name);
@@ -253,6 +222,8 @@ void write_checkpoint(const std::string& path, const Checkpoint& c, const Commun
   write_attribute(header, "Dimension", c.dimension);
   write_string_attribute(header, "KernelName", c.kernel_name);
   write_string_attribute(header, "TimeSteps", c.time_steps);
+  write_string_attribute(header, "Scheme", c.scheme);
+  write_attribute(header, "FieldGroups", c.field_groups);
   write_attribute(header, "ParticleCount", rows.total);
   H5Gclose(header);
   write_run_state(file.id(), c.run);
@@ -261,7 +232,6 @@ void write_checkpoint(const std::string& path, const Checkpoint& c, const Commun
     write_string_attribute(parameters, name.c_str(), value);
   H5Gclose(parameters);
   write_particles(file.id(), c.particles, {rows, file.transfer()});
-  if (has_tree_keys) write_array(file.id(), "/TreeKeys", c.tree_keys, 1, {rows, file.transfer()});
   file.commit(true);
 }
 

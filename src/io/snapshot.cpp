@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <variant>
 
 #include "io/hdf5_file.hpp"
 
@@ -17,19 +18,14 @@ namespace {
 using hdf5::create_group, hdf5::RowBlock, hdf5::Rows, hdf5::write_attribute,
     hdf5::write_string_attribute;
 
-// Exponents of mass, length and time (SWIFT's convention for unit attributes).
-struct UnitExponents {
-  float mass, length, time;
-};
-
 template <class T>
-void write_dataset(hid_t group, const char* name, const std::vector<T>& values, hsize_t columns,
-                   const Rows& rows, const char* description, UnitExponents units) {
-  hid_t set = hdf5::create_dataset(group, name, values, columns, rows);
-  write_string_attribute(set, "Description", description);
-  write_attribute(set, "U_M exponent", units.mass);
-  write_attribute(set, "U_L exponent", units.length);
-  write_attribute(set, "U_t exponent", units.time);
+void write_dataset(hid_t group, const FieldColumn& c, const std::vector<T>& values,
+                   const Rows& rows) {
+  hid_t set = hdf5::create_dataset(group, c.name.c_str(), values, c.width, rows);
+  write_string_attribute(set, "Description", c.description);
+  write_attribute(set, "U_M exponent", c.unit_exponents[0]);
+  write_attribute(set, "U_L exponent", c.unit_exponents[1]);
+  write_attribute(set, "U_t exponent", c.unit_exponents[2]);
   write_attribute(set, "U_I exponent", 0.0f);
   write_attribute(set, "U_T exponent", 0.0f);
   write_attribute(set, "h-scale exponent", 0.0f);
@@ -85,45 +81,18 @@ void write_parameters(hid_t file, const SnapshotData& data) {
   H5Gclose(group);
 }
 
-// Throws std::logic_error unless every array has one row per particle.
+// Throws std::logic_error unless every column has one row per particle.
 void check_lengths(const SnapshotData& data) {
   const std::size_t n = data.size();
-  const auto check = [&](std::size_t values, std::size_t columns, const std::string& name) {
-    if (values != columns * n)
-      throw std::logic_error("snapshot: " + name + " has the wrong length");
-  };
-  check(data.coordinates.size(), 3, "Coordinates");
-  check(data.velocities.size(), 3, "Velocities");
-  check(data.density.size(), 1, "Density");
-  check(data.internal_energy.size(), 1, "InternalEnergy");
-  check(data.pressure.size(), 1, "Pressure");
-  check(data.smoothing_length.size(), 1, "SmoothingLength");
-  check(data.sound_speed.size(), 1, "SoundSpeed");
-  check(data.ids.size(), 1, "ParticleIDs");
-  check(data.frozen.size(), 1, "Frozen");
-  for (const SchemeField& f : data.scheme_fields)
-    check(f.values.size(), f.columns, "scheme field " + f.name);
+  for (const FieldColumn& c : data.fields)
+    if (c.value_count() != c.width * n)
+      throw std::logic_error("snapshot: " + c.name + " has the wrong length");
 }
 
 void write_particles(hid_t file, const SnapshotData& data, const Rows& rows) {
   hid_t group = create_group(file, "/PartType0");
-  constexpr UnitExponents none{0, 0, 0}, length{0, 1, 0}, velocity{0, 1, -1}, mass{1, 0, 0},
-      density{1, -3, 0}, specific_energy{0, 2, -2}, pressure{1, -1, -2};
-  write_dataset(group, "Coordinates", data.coordinates, 3, rows, "Particle positions", length);
-  write_dataset(group, "Velocities", data.velocities, 3, rows, "Particle velocities", velocity);
-  write_dataset(group, "Masses", data.masses, 1, rows, "Particle masses", mass);
-  write_dataset(group, "Density", data.density, 1, rows, "Summation densities", density);
-  write_dataset(group, "InternalEnergy", data.internal_energy, 1, rows,
-                "Specific internal energies", specific_energy);
-  write_dataset(group, "Pressure", data.pressure, 1, rows, "Pressures", pressure);
-  write_dataset(group, "SmoothingLength", data.smoothing_length, 1, rows,
-                "Smoothing lengths h (kernel support is KernelSupportRadius * h)", length);
-  write_dataset(group, "SoundSpeed", data.sound_speed, 1, rows, "Sound speeds", velocity);
-  write_dataset(group, "ParticleIDs", data.ids, 1, rows, "Unique particle identifiers", none);
-  write_dataset(group, "Frozen", data.frozen, 1, rows, "1 for frozen boundary particles", none);
-  for (const SchemeField& f : data.scheme_fields)
-    write_dataset(group, f.name.c_str(), f.values, f.columns, rows, f.description.c_str(),
-                  {f.unit_exponents[0], f.unit_exponents[1], f.unit_exponents[2]});
+  for (const FieldColumn& c : data.fields)
+    std::visit([&](const auto& values) { write_dataset(group, c, values, rows); }, c.values);
   H5Gclose(group);
 }
 

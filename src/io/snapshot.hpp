@@ -10,18 +10,10 @@
 #include <vector>
 
 #include "core/units.hpp"
+#include "io/field_columns.hpp"
 #include "parallel/communicator.hpp"
 
 namespace kilonova {
-
-// A scheme's own /PartType0 dataset (N x columns), e.g. the relativistic
-// scheme's ComputingFrameDensity.
-struct SchemeField {
-  std::string name, description;
-  std::size_t columns = 1;
-  std::array<float, 3> unit_exponents{};  // of mass, length, time
-  std::vector<double> values;
-};
 
 struct SnapshotData {
   int dimension = 1;
@@ -31,24 +23,23 @@ struct SnapshotData {
   std::string kernel_name;
   double kernel_support = 2.0;  // in units of h
   std::string scheme = "newtonian";
-  Units units;                                  // code units -> cgs, written to /Units
-  std::vector<double> coordinates, velocities;  // N x 3, unused dimensions zero
-  std::vector<double> masses, density, internal_energy, pressure, smoothing_length, sound_speed;
-  std::vector<std::uint64_t> ids;
-  std::vector<std::uint8_t> frozen;
+  Units units;  // code units -> cgs, written to /Units
+  // The /PartType0 datasets: the fields of the table in the snapshot group
+  // that the scheme stores (io/field_columns.hpp), vectors N x 3 with the
+  // unused dimensions zero.
+  std::vector<FieldColumn> fields;
   std::vector<std::pair<std::string, std::string>> parameters;  // "Section:key" -> text
-  std::vector<SchemeField> scheme_fields;
 
-  std::size_t size() const { return masses.size(); }
+  std::size_t size() const { return column_rows(fields); }
 };
 
-// Throws std::logic_error, before anything is written, unless every array
-// has one row per particle (masses.size()).
+// Throws std::logic_error, before anything is written, unless every column
+// has one row per particle (as many as the first).
 void write_snapshot(const std::string& path, const SnapshotData& data);
 
 // The same file written by every rank of `comm` together (collective): each
 // passes its own particles in `local`, rank r's following rank r - 1's in the
-// file, and the same header, units, parameters and scheme field names. The
+// file, and the same header, units, parameters and column names. The
 // file holds the same datasets and attributes as write_snapshot of all ranks'
 // particles concatenated in rank order. If any rank fails, every rank throws
 // and no file is left under `path`.

@@ -14,89 +14,12 @@
 #include "core/particles.hpp"
 #include "parallel/communicator.hpp"
 #include "parallel/decomposition.hpp"
+#include "parallel/field_records.hpp"
 #include "parallel/halo.hpp"
 #include "tree/morton.hpp"
 #include "tree/octree.hpp"
 
 namespace kilonova {
-
-// Every per-particle field of Particles<D> (the ghost bookkeeping aside), as
-// one trivially copyable record, with the key it is sorted or routed by.
-template <int D>
-struct ParticleRecord {
-  std::uint64_t key = 0, id = 0;
-  Vec<D> x, v, a, S;
-  double m, rho, u, du, P, cs, h, omega, vsig, divv, pressure_term;
-  double N, epsilon, depsilon, thermal_rate, lorentz, enthalpy;
-  std::uint64_t step_begin, step_length, sort_key;
-  float cost;
-  std::uint8_t frozen, bin;
-};
-
-template <int D>
-ParticleRecord<D> pack_particle(const Particles<D>& p, std::size_t a, std::uint64_t key) {
-  ParticleRecord<D> r{};
-  r.key = key, r.id = p.id[a];
-  r.x = p.x[a], r.v = p.v[a], r.a = p.a[a];
-  r.m = p.m[a], r.rho = p.rho[a], r.u = p.u[a], r.du = p.du[a], r.P = p.P[a], r.cs = p.cs[a];
-  r.h = p.h[a], r.omega = p.omega[a], r.vsig = p.vsig[a], r.divv = p.divv[a];
-  r.pressure_term = p.pressure_term[a];
-  if (p.relativistic) {
-    r.S = p.S[a], r.N = p.N[a], r.epsilon = p.epsilon[a], r.depsilon = p.depsilon[a];
-    r.thermal_rate = p.thermal_rate[a], r.lorentz = p.lorentz[a], r.enthalpy = p.enthalpy[a];
-  }
-  r.step_begin = p.step_begin[a], r.step_length = p.step_length[a], r.sort_key = p.sort_key[a];
-  r.cost = p.cost[a], r.frozen = p.frozen[a], r.bin = p.bin[a];
-  return r;
-}
-
-// Stores r in slot a as a real particle of this rank.
-template <int D>
-void unpack_particle(Particles<D>& p, std::size_t a, const ParticleRecord<D>& r) {
-  p.id[a] = r.id;
-  p.x[a] = r.x, p.v[a] = r.v, p.a[a] = r.a;
-  p.m[a] = r.m, p.rho[a] = r.rho, p.u[a] = r.u, p.du[a] = r.du, p.P[a] = r.P, p.cs[a] = r.cs;
-  p.h[a] = r.h, p.omega[a] = r.omega, p.vsig[a] = r.vsig, p.divv[a] = r.divv;
-  p.pressure_term[a] = r.pressure_term;
-  if (p.relativistic) {
-    p.S[a] = r.S, p.N[a] = r.N, p.epsilon[a] = r.epsilon, p.depsilon[a] = r.depsilon;
-    p.thermal_rate[a] = r.thermal_rate, p.lorentz[a] = r.lorentz, p.enthalpy[a] = r.enthalpy;
-  }
-  p.step_begin[a] = r.step_begin, p.step_length[a] = r.step_length, p.sort_key[a] = r.sort_key;
-  p.cost[a] = r.cost, p.frozen[a] = r.frozen, p.bin[a] = r.bin;
-  p.ghost_flip[a] = 0, p.ghost_source[a] = 0;
-}
-
-// What a Newtonian halo copy needs from its owner (about half a whole
-// record): the state the prediction, the h solve's candidates and the
-// limiter read. rho and Omega follow after the owner's h solve
-// (Domain::refresh_halo); P, c_s and P/(Omega rho^2) are evaluated here.
-template <int D>
-struct HaloRecord {
-  Vec<D> x, v, a;
-  double m, u, du, h;
-  std::uint64_t id, step_begin, step_length, sort_key;
-  std::uint8_t frozen, bin;
-};
-
-template <int D>
-HaloRecord<D> pack_halo_copy(const Particles<D>& p, std::size_t a) {
-  return {p.x[a],  p.v[a],          p.a[a],           p.m[a],        p.u[a],      p.du[a], p.h[a],
-          p.id[a], p.step_begin[a], p.step_length[a], p.sort_key[a], p.frozen[a], p.bin[a]};
-}
-
-// Slot a (already sized) becomes the copy; the fields the record lacks are
-// zero until their refresh or evaluation.
-template <int D>
-void unpack_halo_copy(Particles<D>& p, std::size_t a, const HaloRecord<D>& r) {
-  p.x[a] = r.x, p.v[a] = r.v, p.a[a] = r.a;
-  p.m[a] = r.m, p.u[a] = r.u, p.du[a] = r.du, p.h[a] = r.h;
-  p.id[a] = r.id, p.step_begin[a] = r.step_begin, p.step_length[a] = r.step_length;
-  p.sort_key[a] = r.sort_key, p.frozen[a] = r.frozen, p.bin[a] = r.bin;
-  p.rho[a] = p.omega[a] = p.P[a] = p.cs[a] = p.pressure_term[a] = 0.0;
-  p.vsig[a] = p.divv[a] = 0.0;
-  p.cost[a] = 0.0f;
-}
 
 // Appends the records as real particles.
 template <int D>
@@ -198,13 +121,12 @@ class Domain {
     const std::size_t owned = p.size();
     send_slots_ =
         halo_send_lists<D>(p.x, p.h, box, HaloReach{support, margin}, comm_, &held_radius_);
-    // The relativistic scheme's copies need its whole state (recovery, kicks).
-    const std::size_t copies =
-        p.relativistic
-            ? append_copies<ParticleRecord<D>>(
-                  p, [](const Particles<D>& q, std::size_t a) { return pack_particle(q, a, 0); },
-                  unpack_particle<D>)
-            : append_copies<HaloRecord<D>>(p, pack_halo_copy<D>, unpack_halo_copy<D>);
+    // The record of the store's scheme (field_group::halo_newtonian or
+    // halo_relativistic); the fields it lacks are zero until their refresh or
+    // evaluation.
+    const std::size_t copies = halo_group_of(p.stored) == field_group::halo_relativistic
+                                   ? append_copies<field_group::halo_relativistic>(p)
+                                   : append_copies<field_group::halo_newtonian>(p);
     received_slots_.resize(copies);
     for (std::size_t i = 0; i < copies; ++i) {
       received_slots_[i] = static_cast<std::uint32_t>(owned + i);
@@ -286,14 +208,23 @@ class Domain {
         merge(send_slots_[r][entries[k].index], entries[k].value);
   }
 
-  // Copies every field of the owners' particles onto their halo copies
-  // (the copies keep their slots and marks). Collective.
+  // Copies the halo record's fields of the owners' particles onto their
+  // halo copies (the copies keep their slots and marks). Collective.
+  template <unsigned Group>
   void refresh_halo_copies(Particles<D>& p) const {
-    to_copies<ParticleRecord<D>>([&](std::uint32_t a) { return pack_particle(p, a, 0); },
-                                 [&](std::uint32_t c, const ParticleRecord<D>& r) {
-                                   unpack_particle(p, c, r);
-                                   mark_halo_copy(p, c);
-                                 });
+    to_copies<FieldBytes<D, Group>>([&](std::uint32_t a) { return pack_fields<D, Group>(p, a); },
+                                    [&](std::uint32_t c, const FieldBytes<D, Group>& r) {
+                                      unpack_fields<D>(p, c, r, false);
+                                    });
+  }
+
+  // `list` and the halo copies of evolved particles.
+  std::vector<std::uint32_t> with_evolved_halo_copies(const Particles<D>& p,
+                                                      const std::vector<std::uint32_t>& list) const {
+    std::vector<std::uint32_t> out = list;
+    for (const std::uint32_t a : received_slots_)
+      if (!p.frozen[a]) out.push_back(a);
+    return out;
   }
 
   // The slots of the halo copies (arrival order).
@@ -311,14 +242,14 @@ class Domain {
     return comm_.alltoallv(buckets, counts);
   }
 
-  // Appends this rank's halo copies, sent as records of type Record; their count.
-  template <class Record, class Pack, class Unpack>
-  std::size_t append_copies(Particles<D>& p, Pack&& pack, Unpack&& unpack) {
-    const std::vector<Record> records =
-        from_owners<Record>([&](std::uint32_t a) { return pack(p, a); }, &received_counts_);
+  // Appends this rank's halo copies, sent as records of Group; their count.
+  template <unsigned Group>
+  std::size_t append_copies(Particles<D>& p) {
+    const std::vector<FieldBytes<D, Group>> records = from_owners<FieldBytes<D, Group>>(
+        [&](std::uint32_t a) { return pack_fields<D, Group>(p, a); }, &received_counts_);
     const std::size_t first = p.size();
     p.resize(first + records.size());
-    for (std::size_t i = 0; i < records.size(); ++i) unpack(p, first + i, records[i]);
+    for (std::size_t i = 0; i < records.size(); ++i) unpack_fields<D>(p, first + i, records[i], true);
     return records.size();
   }
 
@@ -357,7 +288,7 @@ Particles<D> rows_in_serial_order(const Particles<D>& p, const Communicator& com
   const std::vector<ParticleRecord<D>> rows =
       exchange_to_owners<ParticleRecord<D>>(records, splitters, comm);
   Particles<D> out;
-  out.relativistic = p.relativistic;
+  out.stored = p.stored;
   append_particles<D>(out, rows);
   return out;
 }

@@ -6,7 +6,7 @@
 #include <random>
 #include <vector>
 
-#include "integrate/block_steps.hpp"
+#include "driver/time_bins.hpp"
 #include "tree/octree.hpp"
 
 namespace kilonova {

@@ -1,4 +1,4 @@
-#include "integrate/run_config.hpp"
+#include "driver/run_config.hpp"
 
 #include <fmt/format.h>
 

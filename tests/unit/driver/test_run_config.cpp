@@ -12,7 +12,7 @@
 
 #include "core/error.hpp"
 #include "core/params.hpp"
-#include "integrate/run_config.hpp"
+#include "driver/run_config.hpp"
 
 #include "../temp_dir.hpp"
 

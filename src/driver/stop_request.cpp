@@ -1,4 +1,4 @@
-#include "integrate/stop_request.hpp"
+#include "driver/stop_request.hpp"
 
 #include <csignal>
 
