@@ -75,6 +75,7 @@ class Simulation {
   // run() then continues where the checkpointed run stood.
   void restore_state(const Checkpoint& c, const std::string& path) {
     block_resume_ = checkpointing_.restore(c, path);
+    scheme_->restarted(pipeline_);
   }
 
   void run() {

@@ -43,6 +43,14 @@ class RelativisticScheme final : public Scheme<D, Kernel> {
     initialise_relativistic_state(s_.p, prescribed_rho, prescribed_u, *s_.eos);
   }
 
+  // The opening kick's pressure work walks the tree of the last evaluation
+  // (with its halo): rebuilt from the restored positions, which are those of
+  // that evaluation's sort, so the slots keep their order.
+  void restarted(ForcePipeline<D, Kernel>& pipeline) override {
+    pipeline.rebuild_tree(ghost_margin_of_restart);
+    s_.tree.update_h_max(s_.p.h);
+  }
+
   // S and epsilon half_dt ahead: epsilon gains v_bar.dS (v_bar the
   // time-centred velocity, as in the kicks) and the last kick's rate beyond
   // it; v and u are recovered from them in the evaluation.
@@ -116,6 +124,8 @@ class RelativisticScheme final : public Scheme<D, Kernel> {
   }
 
  private:
+  static constexpr double ghost_margin_of_restart = 1.25;  // no mirror ghosts: any will do
+
   // gamma w = S / v of the last recovered state.
   double momentum_per_velocity(std::size_t a) const {
     return s_.p.lorentz[a] * s_.p.enthalpy[a];
