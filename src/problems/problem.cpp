@@ -4,6 +4,7 @@
 
 #include "core/error.hpp"
 #include "core/params.hpp"
+#include "problems/atmosphere.hpp"
 #include "problems/sedov.hpp"
 #include "problems/sod.hpp"
 #include "problems/srshock.hpp"
@@ -11,7 +12,7 @@
 namespace kilonova {
 
 const std::vector<std::string>& problem_names() {
-  static const std::vector<std::string> names{"sod", "sedov", "srshock"};
+  static const std::vector<std::string> names{"sod", "sedov", "srshock", "atmosphere"};
   return names;
 }
 
@@ -19,6 +20,7 @@ void declare_problem_parameters(const std::string& type, ParameterSchema& schema
   if (type == "sod") return declare_sod_parameters(schema);
   if (type == "sedov") return declare_sedov_parameters(schema);
   if (type == "srshock") return declare_srshock_parameters(schema);
+  if (type == "atmosphere") return declare_atmosphere_parameters(schema);
   throw std::logic_error("problem without parameters: " + type);
 }
 
@@ -29,6 +31,7 @@ InitialConditions<D> make_initial_conditions(const Parameters& params, const Equ
   if (type == "sod") return make_sod<D>(params, eos, eta);
   if (type == "sedov") return make_sedov<D>(params, eos, eta);
   if (type == "srshock") return make_srshock<D>(params, eos, eta);
+  if (type == "atmosphere") return make_atmosphere<D>(params, eos, eta);
   throw std::logic_error("problem without initial conditions: " + type);
 }
 
