@@ -24,6 +24,7 @@ import csv
 import hashlib
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -443,6 +444,16 @@ def recorded_cases(directory: Path) -> list[str]:
                   if p.is_dir() and (p / "used_parameters.yaml").exists())
 
 
+
+def summarise_added(added):
+    """The items only B holds, once each: the same attribute of every snapshot
+    is named once, with the number of files it was added to."""
+    counts = {}
+    for item in added:
+        key = re.sub(r"^snapshot_\d+\.hdf5", "snapshot_*.hdf5", item)
+        counts[key] = counts.get(key, 0) + 1
+    return ", ".join(key if n == 1 else f"{key} ({n} files)" for key, n in counts.items())
+
 def compare(dir_a: Path, dir_b: Path) -> int:
     for d in (dir_a, dir_b):
         if not d.is_dir():
@@ -460,7 +471,7 @@ def compare(dir_a: Path, dir_b: Path) -> int:
             failed += 1
             continue
         findings = compare_case(dir_a / name, dir_b / name)
-        added = f" (added: {', '.join(findings.added)})" if findings.added else ""
+        added = f" (added: {summarise_added(findings.added)})" if findings.added else ""
         if findings.failures:
             failed += 1
             # Particle data first, then the conserved log, then the rest.
