@@ -19,7 +19,7 @@ build: setup $(BUILD_DIR)/CMakeCache.txt
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
 run: build
-	$(BUILD_DIR)/bin/kilonova run $(PROBLEM) -P Output:directory=$(RUN_DIR)
+	$(BUILD_DIR)/bin/kilonova run $(PROBLEM) -P Output:directory=$(RUN_DIR) -P Output:overwrite=true
 	$(PYTHON) -m kilonova.analysis compare $(RUN_DIR) --plot $(RUN_DIR)/profiles.png
 
 unit-test: build

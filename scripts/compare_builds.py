@@ -256,9 +256,10 @@ def record(binary: str, outdir: Path, names: list[str] | None, jobs: int,
 # --------------------------------------------------------------------------
 # compare
 
-# /Header attributes that legitimately differ between two builds.
-BUILD_ATTRIBUTES = {"Code", "CodeVersion", "CodeCommit", "Version", "GitCommit", "Commit",
-                    "CompileFlags", "Compiler", "BuildType"}
+# /Header attributes that legitimately differ between two builds (or, for
+# RunIdentifier, between any two runs).
+BUILD_ATTRIBUTES = {"Code", "RunIdentifier", "CodeVersion", "CodeCommit", "Version", "GitCommit",
+                    "Commit", "CompileFlags", "Compiler", "BuildType"}
 # Parameters that name where the run wrote, not what it computed.
 PLACE_PARAMETERS = {"Output:directory"}
 

@@ -1,11 +1,15 @@
 // The kilonova command: `kilonova run FILE.yaml [-P Section:key=value ...]`.
 #include <fmt/format.h>
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <optional>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "app/configuration.hpp"
@@ -14,6 +18,7 @@
 #include "app/lattice_report.hpp"
 #include "app/run.hpp"
 #include "core/error.hpp"
+#include "driver/run_config.hpp"
 #include "driver/stop_request.hpp"
 #include "kilonova/version.hpp"
 #include "parallel/communicator.hpp"
@@ -24,10 +29,12 @@ constexpr const char* usage =
     R"(kilonova: smoothed-particle hydrodynamics for compressible astrophysical flows
 
 usage:
-  kilonova run FILE.yaml [-P Section:key=value ...] [--quiet] [--restart CHECKPOINT]
+  kilonova run FILE.yaml [-P Section:key=value ...] [--quiet] [--overwrite] [--restart CHECKPOINT]
       --restart continues the run from a checkpoint (<Output:directory>/checkpoint.hdf5,
       written every Output:checkpoint_wall_interval seconds and on SIGTERM or SIGINT,
       after which the run exits with status 128 + the signal number); see docs/checkpoint.md
+      --overwrite replaces the outputs of another run in Output:directory (a folder
+      holding them is refused otherwise), as -P Output:overwrite=true
   kilonova parameters FILE.yaml [-P Section:key=value ...]
       print every parameter of the run, defaults filled in, as YAML
   kilonova lattice [--dimension D] [--n N] [--type cubic|hexagonal|close_packed|glass]
@@ -72,11 +79,13 @@ CommandLine parse_command_line(int argc, char** argv) {
       cl.overrides.push_back(arg.substr(2));
     } else if (arg == "--quiet" || arg == "-q") {
       cl.quiet = true;
+    } else if (arg == "--overwrite") {
+      cl.overrides.push_back("Output:overwrite=true");  // one place decides: the parameter
     } else if (arg == "--restart") {
       if (i + 1 >= args.size()) throw kilonova::InputError(arg + ": expects a checkpoint file");
       cl.restart = args[++i];
     } else if (!arg.empty() && arg[0] == '-') {
-      throw kilonova::InputError("unknown option '" + arg + "'; allowed: -P, --quiet, --restart");
+      throw kilonova::InputError("unknown option '" + arg + "'; allowed: -P, --quiet, --overwrite, --restart");
     } else if (cl.file.empty()) {
       cl.file = arg;
     } else {
@@ -117,6 +126,44 @@ std::optional<int> launched_ranks() {
   return std::nullopt;
 }
 
+// Why `directory` cannot take a run's output, or nothing once it exists. It is
+// created here: only trying finds every path the system refuses (/proc/x).
+std::optional<std::string> unusable_output_directory(const std::string& directory) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  const fs::path path(directory);
+  if (fs::exists(path, error) && !fs::is_directory(path, error))
+    return fmt::format("'{}' {}", directory,
+                       fs::is_regular_file(path, error) ? "is a file, expected a directory"
+                                                        : "exists and is not a directory");
+  for (fs::path above = path.parent_path(); !above.empty(); above = above.parent_path()) {
+    if (fs::exists(above, error)) {
+      if (!fs::is_directory(above, error))
+        return fmt::format("'{}' lies below the file {}, expected a directory", directory,
+                           above.string());
+      break;
+    }
+    if (above == above.parent_path()) break;  // the root
+  }
+  fs::create_directories(path, error);
+  if (error) return fmt::format("'{}' cannot be created ({})", directory, error.message());
+  if (::access(directory.c_str(), W_OK | X_OK) != 0)
+    return fmt::format("'{}' is not writable", directory);
+  return std::nullopt;
+}
+
+// Output:directory is bad input, found before the initial conditions are set
+// up. Rank 0 alone creates it; every rank exits with its verdict.
+void prepare_output_directory(const kilonova::Parameters& params) {
+  const kilonova::OutputConfig output =
+      kilonova::read_output_config(params, kilonova::read_time_config(params));
+  const kilonova::Communicator comm = kilonova::Communicator::current();
+  std::optional<std::string> why;
+  if (comm.rank() == 0) why = unusable_output_directory(output.directory);
+  if (comm.allreduce_min(long{!why}) == 0)
+    params.fail("Output", "directory", why.value_or("unusable (see rank 0)"));
+}
+
 int run(int argc, char** argv, int ranks, int rank) {
   if (argc >= 2 && std::string(argv[1]) == "lattice")
     return kilonova::run_lattice_report(std::vector<std::string>(argv + 2, argv + argc));
@@ -145,6 +192,7 @@ int run(int argc, char** argv, int ranks, int rank) {
   }
   if (!cl.restart.empty() && cl.command != "run")
     throw kilonova::InputError("--restart: only for 'kilonova run'");
+  prepare_output_directory(params);
   try {
     kilonova::run_simulation(params, kilonova::RunOptions{cl.quiet, cl.restart});
   } catch (const kilonova::StoppedBySignal& stop) {

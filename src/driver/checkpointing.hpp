@@ -125,6 +125,7 @@ class Checkpointing {
     c.time_steps = s_.time.block_steps ? "block" : "global";
     c.scheme = std::string(scheme_.name());
     c.field_groups = s_.p.stored;
+    c.run_identifier = s_.run_identifier;
     c.parameters = s_.params.flattened();
     Particles<D> gathered;
     c.particles = checkpoint_particles(output_rows(s_, gathered));

@@ -37,6 +37,9 @@ void declare_run_parameters(ParameterSchema& schema) {
   schema.add(at_least(
       real_param("Output", "interval", 0.0, "snapshot every interval in time; 0 = none"), 0.0));
   schema.add(bool_param("Output", "write_initial", true, "write a snapshot at the start time"));
+  schema.add(bool_param("Output", "overwrite", false,
+                        "replace the outputs of another run in the directory (--overwrite); "
+                        "else such a directory is refused"));
   schema.add(at_least(
       integer_param("Output", "status_every", 10, "print a status line every N steps"), 1));
   schema.add(at_least(real_param("Output", "checkpoint_wall_interval", 1800.0,
@@ -67,6 +70,7 @@ OutputConfig read_output_config(const Parameters& params, const TimeConfig& time
   o.directory = params.string("Output", "directory");
   if (o.directory.empty()) params.fail("Output", "directory", "must not be empty");
   o.times = params.reals("Output", "times");
+  o.overwrite = params.boolean("Output", "overwrite");
   for (double t : o.times)
     if (!(t > time.start_time && t <= time.end_time))
       params.fail("Output", "times",

@@ -23,6 +23,7 @@ struct OutputConfig {
   std::vector<double> times;  // snapshot times, sorted, inside (start, end]
   double interval = 0.0;      // > 0: also a snapshot every interval
   bool write_initial = true;
+  bool overwrite = false;  // replace another run's outputs in the directory
   long status_every = 10;
   double checkpoint_wall_interval = 1800.0;  // wall-clock seconds between checkpoints; 0 = none
 

@@ -27,6 +27,7 @@
 #include "driver/force_pipeline.hpp"
 #include "driver/global_stepper.hpp"
 #include "driver/make_scheme.hpp"
+#include "driver/output_folder.hpp"
 #include "driver/simulation_state.hpp"
 #include "driver/snapshots.hpp"
 #include "gravity/external_potential.hpp"
@@ -50,6 +51,11 @@ class Simulation {
       params.fail("TimeIntegration", "time_steps",
                   fmt::format("must be global with SPH:scheme = {}", scheme_->name()));
     scheme_->check_parameters(s_);
+    if (s_.options.restart_checkpoint.empty()) {
+      s_.run_identifier = identifier_of_rank_0(new_run_identifier());
+      check_output_folder(params, s_.output.directory, s_.run_identifier, false,
+                          s_.output.overwrite);
+    }
     InitialConditions<D> ic = make_initial_conditions<D>(params, *s_.eos, s_.sph.eta);
     s_.p = std::move(ic.particles);
     s_.box = make_box<D>(ic.box_length, s_.boundary);
@@ -74,6 +80,9 @@ class Simulation {
   // Replaces the state set up by the constructor with the checkpoint's:
   // run() then continues where the checkpointed run stood.
   void restore_state(const Checkpoint& c, const std::string& path) {
+    s_.run_identifier = c.run_identifier;
+    check_output_folder(s_.params, s_.output.directory, s_.run_identifier, true,
+                        s_.output.overwrite);
     block_resume_ = checkpointing_.restore(c, path);
     scheme_->restarted(pipeline_);
   }
@@ -82,9 +91,10 @@ class Simulation {
     namespace fs = std::filesystem;
     // Rank 0 writes the text files; snapshots and checkpoints are collective.
     if (s_.lead()) {
+      if (s_.output.overwrite) remove_other_runs_outputs(s_.output.directory, s_.run_identifier);
       fs::create_directories(s_.output.directory);
       write_text_file_atomically(s_.output.directory + "/used_parameters.yaml",
-                                 s_.params.to_yaml());
+                                 run_identifier_line(s_.run_identifier) + s_.params.to_yaml());
     }
     s_.comm().barrier();
     const bool fresh = checkpointing_.restored_from().empty();
@@ -133,6 +143,13 @@ class Simulation {
   double time() const { return s_.t; }
 
  private:
+  // Every rank takes rank 0's.
+  std::string identifier_of_rank_0(const std::string& mine) const {
+    std::vector<char> text(mine.begin(), mine.end());
+    s_.comm().broadcast(text);
+    return {text.begin(), text.end()};
+  }
+
   SimulationState<D> s_;
   std::unique_ptr<Scheme<D, Kernel>> scheme_;
   AccelerationSources<D> sources_;

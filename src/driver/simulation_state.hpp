@@ -111,6 +111,7 @@ struct SimulationState {
   Octree<D> tree;
   GhostReach ghost_reach;
 
+  std::string run_identifier;  // carried by every output (driver/output_folder.hpp)
   double t = 0.0;
   long step = 0;
   int snapshot_count = 0;

@@ -35,6 +35,7 @@ void write_snapshot(SimulationState<D>& s, const Scheme<D, Kernel>& scheme) {
   data.kernel_name = std::string(Kernel::name);
   data.kernel_support = Kernel::support;
   data.scheme = std::string(scheme.name());
+  data.run_identifier = s.run_identifier;
   data.parameters = s.params.flattened();
   data.units = read_units(s.params);
   Particles<D> gathered;

@@ -156,6 +156,7 @@ Checkpoint read_open_checkpoint(hid_t file, int part, int parts) {
     c.kernel_name = read_string_attribute(header, "KernelName");
     c.time_steps = read_string_attribute(header, "TimeSteps");
     c.scheme = read_string_attribute(header, "Scheme");
+    c.run_identifier = read_string_attribute(header, "RunIdentifier");
     c.field_groups = read_attribute<unsigned>(header, "FieldGroups");
     count = read_attribute<std::uint64_t>(header, "ParticleCount");
   } catch (...) {
@@ -223,6 +224,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& c, const Commun
   write_string_attribute(header, "KernelName", c.kernel_name);
   write_string_attribute(header, "TimeSteps", c.time_steps);
   write_string_attribute(header, "Scheme", c.scheme);
+  write_string_attribute(header, "RunIdentifier", c.run_identifier);
   write_attribute(header, "FieldGroups", c.field_groups);
   write_attribute(header, "ParticleCount", rows.total);
   H5Gclose(header);
@@ -254,8 +256,9 @@ Checkpoint read_checkpoint(const std::string& path) {
 
 bool may_differ_on_restart(const std::string& section_key) {
   static const char* const allowed[] = {
-      "Output:directory", "Output:status_every", "Output:checkpoint_wall_interval",
-      "TimeIntegration:stop_after_steps", "TimeIntegration:max_steps"};
+      "Output:directory", "Output:overwrite", "Output:status_every",
+      "Output:checkpoint_wall_interval", "TimeIntegration:stop_after_steps",
+      "TimeIntegration:max_steps"};
   for (const char* key : allowed)
     if (section_key == key) return true;
   return false;
@@ -267,7 +270,8 @@ void check_checkpoint_matches(const Checkpoint& c, const std::string& path,
     throw InputError(
         fmt::format("{}: checkpoint {} does not match: {}; a restart may change only {}",
                     params.file(), path, what,
-                    "Output:directory, Output:status_every, Output:checkpoint_wall_interval, "
+                    "Output:directory, Output:overwrite, Output:status_every, "
+                    "Output:checkpoint_wall_interval, "
                     "TimeIntegration:stop_after_steps and TimeIntegration:max_steps"));
   };
   if (c.dimension != params.integer("Problem", "dimension"))

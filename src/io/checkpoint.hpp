@@ -47,6 +47,7 @@ struct Checkpoint {
   std::string kernel_name;
   std::string time_steps = "global";
   std::string scheme = "newtonian";
+  std::string run_identifier;  // of the run that wrote it (driver/output_folder.hpp)
   unsigned field_groups = field_group::newtonian;  // the groups the store holds (Particles::stored)
   RunState run;
   std::vector<std::pair<std::string, std::string>> parameters;  // "Section:key" -> YAML text

@@ -58,6 +58,7 @@ void write_header(hid_t file, const SnapshotData& data, std::uint64_t total) {
   write_string_attribute(header, "KernelName", data.kernel_name);
   write_attribute(header, "KernelSupportRadius", data.kernel_support);
   write_string_attribute(header, "Scheme", data.scheme);
+  write_string_attribute(header, "RunIdentifier", data.run_identifier);
   H5Gclose(header);
 }
 

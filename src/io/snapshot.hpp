@@ -23,6 +23,7 @@ struct SnapshotData {
   std::string kernel_name;
   double kernel_support = 2.0;  // in units of h
   std::string scheme = "newtonian";
+  std::string run_identifier;  // of the run that wrote it
   Units units;  // code units -> cgs, written to /Units
   // The /PartType0 datasets: the fields of the table in the snapshot group
   // that the scheme stores (io/field_columns.hpp), vectors N x 3 with the
