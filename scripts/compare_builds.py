@@ -287,12 +287,15 @@ def show(value) -> str:
 
 
 def raw(value):
-    """An attribute value as comparable bytes: type, shape and content."""
+    """An attribute value as comparable bytes: type and content. A single
+    value compares equal to a one-element array of it (SWIFT writes unit
+    exponents as arrays of one)."""
     if isinstance(value, (np.ndarray, np.generic)):
         a = np.asarray(value)
+        shape = () if a.size == 1 else a.shape
         if a.dtype.kind == "O":
-            return ("O", a.shape, tuple(a.ravel().tolist()))
-        return (a.dtype.str, a.shape, a.tobytes())
+            return ("O", shape, tuple(a.ravel().tolist()))
+        return (a.dtype.str, shape, a.tobytes())
     return (type(value).__name__, value)
 
 

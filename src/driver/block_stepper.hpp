@@ -18,6 +18,7 @@
 #include "driver/checkpointing.hpp"
 #include "driver/diagnostics.hpp"
 #include "driver/force_pipeline.hpp"
+#include "driver/outflow.hpp"
 #include "driver/simulation_state.hpp"
 #include "driver/time_bins.hpp"
 #include "hydro/newtonian_scheme.hpp"
@@ -28,8 +29,13 @@ template <int D, class Kernel>
 class BlockStepper {
  public:
   BlockStepper(SimulationState<D>& state, ForcePipeline<D, Kernel>& pipeline,
-               Checkpointing<D, Kernel>& checkpointing, Diagnostics<D, Kernel>& diagnostics)
-      : s_(state), pipeline_(pipeline), checkpointing_(checkpointing), diagnostics_(diagnostics) {}
+               Checkpointing<D, Kernel>& checkpointing, Diagnostics<D, Kernel>& diagnostics,
+               Outflow<D, Kernel>& outflow)
+      : s_(state),
+        pipeline_(pipeline),
+        checkpointing_(checkpointing),
+        diagnostics_(diagnostics),
+        outflow_(outflow) {}
 
   // From t to `target` (an output time, where every particle lands), output
   // `output_index`. False if stop_after_steps ended it. With `resume` (a
@@ -253,6 +259,11 @@ class BlockStepper {
   // A distributed run renews its decomposition and halo at every tick; where
   // one process refits, it keeps the slot order of the last sort.
   std::vector<std::uint32_t> update_forces_at(Tick now, double tick) {
+    // Particles out through an open face leave before the forces are
+    // evaluated (counted as predicted to now); the tree is then sorted afresh.
+    // The drift is the only move, so no snapshot holds one.
+    if (outflow_.remove_leaving([&](std::size_t a) { return at_tick(a, now, tick, false); }))
+      s_.updates_since_sort = static_cast<double>(s_.real_total);
     std::vector<std::uint32_t> active;
     pipeline_.with_ghost_retries([&](double margin, bool first) {
       const bool refit = !s_.has_mirror_walls() && first &&
@@ -280,6 +291,7 @@ class BlockStepper {
   ForcePipeline<D, Kernel>& pipeline_;
   Checkpointing<D, Kernel>& checkpointing_;
   Diagnostics<D, Kernel>& diagnostics_;
+  Outflow<D, Kernel>& outflow_;
   std::vector<int> new_bins_;
   LimiterBuffers limiter_buffers_;  // the limiter's per-slot state
 };

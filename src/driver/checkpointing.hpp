@@ -48,8 +48,13 @@ class Checkpointing {
     const auto restored_count = s_.comm().allreduce_sum(std::uint64_t{restored.size()});
     const auto restored_evolved = s_.comm().allreduce_sum(std::uint64_t{restored.count_active()});
     const std::size_t outputs = s_.output.times.size();
-    if (c.field_groups != s_.p.stored || restored_count != s_.real_count() ||
-        restored_evolved != s_.evolved_count || c.run.next_output < 0 ||
+    // Particles may have left through open faces before the checkpoint.
+    const bool fewer_allowed = !open_faces<D>(s_.boundary).empty();
+    const auto mismatch = [&](std::uint64_t restored, std::uint64_t initial) {
+      return fewer_allowed ? restored > initial : restored != initial;
+    };
+    if (c.field_groups != s_.p.stored || mismatch(restored_count, s_.real_count()) ||
+        mismatch(restored_evolved, s_.evolved_count) || c.run.next_output < 0 ||
         static_cast<std::size_t>(c.run.next_output) > outputs)
       throw InputError(fmt::format(
           "{}: checkpoint {} holds {} particles ({} evolved, {} fields) and output {}, the "
@@ -58,6 +63,8 @@ class Checkpointing {
           c.run.next_output, s_.real_count(), s_.evolved_count, scheme_.name(), outputs));
     const bool refits = s_.time.block_steps && !s_.has_mirror_walls();
     s_.p = std::move(restored);
+    s_.evolved_count = restored_evolved;
+    s_.real_total = restored_count;
     if (s_.distributed() && !refits) {
       // Rows in the order of one process's slots: their index orders them for
       // output until the next tree sort.
@@ -73,6 +80,10 @@ class Checkpointing {
     s_.last_force_count = r.last_force_count, s_.updates_since_sort = r.updates_since_sort;
     // The constructor's force evaluation counted clamps of its own.
     s_.clamps_before_restart = r.eos_clamped_evaluations - s_.clamped_by_this_process();
+    for (std::size_t k = 0; k < s_.outflow.size(); ++k) {
+      const double* f = r.outflow.data() + FaceOutflow::values * k;
+      s_.outflow[k] = {f[0], {f[1], f[2], f[3]}, f[4]};
+    }
     restored_from_ = path, restored_run_ = r;
     if (!s_.time.block_steps) return std::nullopt;
     // The first tick refits the tree of the last sort: rebuilt from its keys
@@ -140,6 +151,13 @@ class Checkpointing {
     r.eos_clamped_evaluations = s_.clamped_evaluations();
     r.conserved_log_bytes = s_.lead() ? std::filesystem::file_size(conserved_log_path_) : 0;
     s_.comm().broadcast(r.conserved_log_bytes);
+    for (std::size_t k = 0; k < s_.outflow.size(); ++k) {
+      const FaceOutflow& f = s_.outflow[k];
+      const double values[FaceOutflow::values] = {f.mass, f.momentum[0], f.momentum[1],
+                                                  f.momentum[2], f.energy};
+      std::copy(values, values + FaceOutflow::values,
+                r.outflow.begin() + static_cast<long>(FaceOutflow::values * k));
+    }
     r.block_interval_start = at.interval_start, r.block_tick = at.now;
     return c;
   }

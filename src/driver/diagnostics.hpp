@@ -26,8 +26,8 @@ template <int D, class Kernel>
 class Diagnostics {
  public:
   Diagnostics(SimulationState<D>& state, const Scheme<D, Kernel>& scheme,
-              const AccelerationSources<D>& sources)
-      : s_(state), scheme_(scheme), sources_(sources) {}
+              const AccelerationSources<D>& sources, std::vector<int> open_faces)
+      : s_(state), scheme_(scheme), sources_(sources), open_faces_(std::move(open_faces)) {}
 
   std::string conserved_log_path() const { return s_.output.directory + "/conserved.csv"; }
 
@@ -38,7 +38,13 @@ class Diagnostics {
     if (restart_checkpoint.empty()) {
       log_.open(conserved_log_path(), std::ios::trunc);
       log_ << "step,time,dt,mass,momentum_x,momentum_y,momentum_z,kinetic_energy,"
-              "internal_energy,potential_energy,total_energy\n";
+              "internal_energy,potential_energy,total_energy";
+      // What has left through each open face so far (boundary/outflow.hpp).
+      for (const int face : open_faces_)
+        for (const char* what :
+             {"mass", "momentum_x", "momentum_y", "momentum_z", "energy"})
+          log_ << ",outflow_" << face_name(face) << "_" << what;
+      log_ << "\n";
     } else {
       prepare_conserved_log_for_restart(conserved_log_path(), restart_checkpoint, run);
       log_.open(conserved_log_path(), std::ios::app);
@@ -60,9 +66,15 @@ class Diagnostics {
     last_logged_ = c;
     if (!s_.lead()) return;
     log_ << fmt::format(
-        "{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
+        "{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}",
         s_.step, s_.t, dt, c.mass, c.momentum[0], c.momentum[1], c.momentum[2], c.kinetic,
         c.internal, c.potential, c.total());
+    for (const int face : open_faces_) {
+      const FaceOutflow& f = s_.outflow[static_cast<std::size_t>(face)];
+      log_ << fmt::format(",{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}", f.mass, f.momentum[0],
+                          f.momentum[1], f.momentum[2], f.energy);
+    }
+    log_ << "\n";
     log_.flush();
   }
 
@@ -198,6 +210,7 @@ class Diagnostics {
   SimulationState<D>& s_;
   const Scheme<D, Kernel>& scheme_;
   const AccelerationSources<D>& sources_;
+  std::vector<int> open_faces_;
   std::ofstream log_;
   ConservedQuantities last_logged_;
   // Where this process's step loop began (rates in timings.json count from it).

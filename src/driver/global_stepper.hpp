@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "driver/force_pipeline.hpp"
+#include "driver/outflow.hpp"
 #include "driver/simulation_state.hpp"
 #include "driver/scheme.hpp"
 #include "hydro/forces.hpp"
@@ -18,8 +19,9 @@ namespace kilonova {
 template <int D, class Kernel>
 class GlobalStepper {
  public:
-  GlobalStepper(SimulationState<D>& state, Scheme<D, Kernel>& scheme, ForcePipeline<D, Kernel>& pipeline)
-      : s_(state), scheme_(scheme), pipeline_(pipeline) {}
+  GlobalStepper(SimulationState<D>& state, Scheme<D, Kernel>& scheme,
+                ForcePipeline<D, Kernel>& pipeline, Outflow<D, Kernel>& outflow)
+      : s_(state), scheme_(scheme), pipeline_(pipeline), outflow_(outflow) {}
 
   struct Step {
     double dt;
@@ -60,6 +62,9 @@ class GlobalStepper {
     scheme_.kick(evolved, 0.5 * dt, s_.t);
 #pragma omp parallel for
     for (std::size_t k = 0; k < evolved.size(); ++k) s_.drift_particle(evolved[k], dt);
+    // Particles out through an open face leave before the forces are
+    // evaluated: every force the others feel afterwards has its reaction.
+    outflow_.remove_leaving([&](std::size_t a) { return std::pair{s_.p.v[a], s_.p.u[a]}; });
     s_.timers.integrate += seconds_since(start);
     pipeline_.update_forces(0.5 * dt);
     s_.template check_periodic_reach<Kernel>(false);
@@ -73,6 +78,7 @@ class GlobalStepper {
   SimulationState<D>& s_;
   Scheme<D, Kernel>& scheme_;
   ForcePipeline<D, Kernel>& pipeline_;
+  Outflow<D, Kernel>& outflow_;
 };
 
 }  // namespace kilonova

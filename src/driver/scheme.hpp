@@ -39,9 +39,10 @@ class Scheme {
   virtual void check_parameters(const SimulationState<D>&) const {}
   // Once, after the initial conditions are placed (the scheme's own state).
   virtual void start(ForcePipeline<D, Kernel>&) {}
-  // After a restart has replaced the particles: what the next step reads of
-  // the last evaluation besides the checkpointed fields.
-  virtual void restarted(ForcePipeline<D, Kernel>&) {}
+  // After a restart has replaced the particles, or particles left through an
+  // open face: what the next step reads of the last evaluation besides the
+  // particle fields.
+  virtual void particles_changed(ForcePipeline<D, Kernel>&) {}
 
   // The velocities and energies the forces are evaluated with, half_dt ahead
   // of the particles' state (frozen particles as they are).
@@ -56,6 +57,16 @@ class Scheme {
   virtual void kick(const std::vector<std::uint32_t>& list, double half_dt, double time) = 0;
   // After a global step's closing kick: fails if a particle's state is unphysical.
   virtual void check_state(const std::vector<std::uint32_t>&) const {}
+
+  // What particle a carries, with velocity v and energy u (its own, or those
+  // predicted to the moment it is counted): mass, momentum, kinetic plus
+  // internal energy (open faces count what leaves).
+  struct Content {
+    double mass;
+    Vec<D> momentum;
+    double energy;
+  };
+  virtual Content content(std::size_t a, const Vec<D>& v, double u) const = 0;
 
   // Mass, momentum, kinetic and internal energy of the real particles, summed
   // exactly over all ranks (collective).

@@ -7,6 +7,7 @@
 //   driver/force_pipeline.hpp        tree, h solve, halo, retries, sources
 //   driver/global_stepper.hpp        one global kick-drift-kick step
 //   driver/block_stepper.hpp         block time steps over an output interval
+//   driver/outflow.hpp               particles leaving through open faces
 //   driver/checkpointing.hpp         checkpoints and restarts
 //   driver/diagnostics.hpp           conserved.csv, status line, timings.json
 //   driver/snapshots.hpp             snapshots
@@ -43,10 +44,11 @@ class Simulation {
         scheme_(make_scheme<D, Kernel>(s_)),
         sources_(make_acceleration_sources<D>(params)),
         pipeline_(s_, *scheme_, sources_),
-        global_(s_, *scheme_, pipeline_),
-        diagnostics_(s_, *scheme_, sources_),
+        outflow_(s_, *scheme_, sources_),
+        global_(s_, *scheme_, pipeline_, outflow_),
+        diagnostics_(s_, *scheme_, sources_, outflow_.faces()),
         checkpointing_(s_, *scheme_, diagnostics_.conserved_log_path()),
-        block_(s_, pipeline_, checkpointing_, diagnostics_) {
+        block_(s_, pipeline_, checkpointing_, diagnostics_, outflow_) {
     if (s_.time.block_steps && !scheme_->supports_block_steps())
       params.fail("TimeIntegration", "time_steps",
                   fmt::format("must be global with SPH:scheme = {}", scheme_->name()));
@@ -84,7 +86,7 @@ class Simulation {
     check_output_folder(s_.params, s_.output.directory, s_.run_identifier, true,
                         s_.output.overwrite);
     block_resume_ = checkpointing_.restore(c, path);
-    scheme_->restarted(pipeline_);
+    scheme_->particles_changed(pipeline_);
   }
 
   void run() {
@@ -154,6 +156,7 @@ class Simulation {
   std::unique_ptr<Scheme<D, Kernel>> scheme_;
   AccelerationSources<D> sources_;
   ForcePipeline<D, Kernel> pipeline_;
+  Outflow<D, Kernel> outflow_;
   GlobalStepper<D, Kernel> global_;
   Diagnostics<D, Kernel> diagnostics_;
   Checkpointing<D, Kernel> checkpointing_;

@@ -15,6 +15,7 @@
 
 #include "boundary/boundary.hpp"
 #include "boundary/ghosts.hpp"
+#include "boundary/outflow.hpp"
 #include "core/error.hpp"
 #include "core/exact_sum.hpp"
 #include "core/params.hpp"
@@ -125,6 +126,7 @@ struct SimulationState {
   double updates_since_sort = 0.0;    // block steps: updates since the tree was sorted
   std::int64_t clamps_before_restart = 0;  // EOS clamps of the run before its checkpoint
   ConservedQuantities initial;
+  OutflowTotals outflow;  // what left through each open face
   StepTimers timers;
   ForceStats last_forces;
   std::chrono::steady_clock::time_point constructed = std::chrono::steady_clock::now();

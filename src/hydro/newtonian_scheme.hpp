@@ -78,6 +78,12 @@ class NewtonianScheme final : public Scheme<D, Kernel> {
     s_.check_positive_energy(list);
   }
 
+  typename Scheme<D, Kernel>::Content content(std::size_t a, const Vec<D>& v,
+                                              double u) const override {
+    const double m = s_.p.m[a];
+    return {m, v * m, m * (0.5 * norm2(v) + u)};
+  }
+
   ConservedQuantities totals() const override {
     return conserved_quantities(
         s_.p, [this](std::size_t a) { return std::pair{s_.p.v[a], s_.p.u[a]}; }, s_.comm());

@@ -47,6 +47,7 @@ void write_run_state(hid_t file, const RunState& r) {
   write_attribute(group, "UpdatesSinceSort", r.updates_since_sort);
   write_attribute(group, "EosClampedEvaluations", static_cast<long>(r.eos_clamped_evaluations));
   write_attribute(group, "ConservedLogBytes", r.conserved_log_bytes);
+  write_attribute(group, "Outflow", r.outflow.data(), r.outflow.size());
   write_attribute(group, "BlockIntervalStart", r.block_interval_start);
   write_attribute(group, "BlockTick", r.block_tick);
   H5Gclose(group);
@@ -71,6 +72,8 @@ RunState read_run_state(hid_t file) {
     r.updates_since_sort = read_attribute<double>(group, "UpdatesSinceSort");
     r.eos_clamped_evaluations = read_attribute<long>(group, "EosClampedEvaluations");
     r.conserved_log_bytes = read_attribute<std::uint64_t>(group, "ConservedLogBytes");
+    const auto outflow = hdf5::read_attribute_array<double>(group, "Outflow", r.outflow.size());
+    std::copy(outflow.begin(), outflow.end(), r.outflow.begin());
     r.block_interval_start = read_attribute<double>(group, "BlockIntervalStart");
     r.block_tick = read_attribute<std::uint64_t>(group, "BlockTick");
   } catch (...) {

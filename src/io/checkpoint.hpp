@@ -36,6 +36,9 @@ struct RunState {
   double updates_since_sort = 0.0;
   std::int64_t eos_clamped_evaluations = 0;
   std::uint64_t conserved_log_bytes = 0;  // length of conserved.csv, ending with this step's row
+  // Mass, momentum (3) and energy that left through each open face (index
+  // 2 axis + side), boundary/outflow.hpp.
+  std::array<double, 30> outflow{};
   // Block time steps: the output interval's start time and the tick within it.
   double block_interval_start = 0.0;
   std::uint64_t block_tick = 0;

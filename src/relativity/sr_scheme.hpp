@@ -44,9 +44,9 @@ class RelativisticScheme final : public Scheme<D, Kernel> {
   }
 
   // The opening kick's pressure work walks the tree of the last evaluation
-  // (with its halo): rebuilt from the restored positions, which are those of
-  // that evaluation's sort, so the slots keep their order.
-  void restarted(ForcePipeline<D, Kernel>& pipeline) override {
+  // (with its halo): rebuilt from the particles' positions, which are those
+  // of that evaluation's sort, so after a restart the slots keep their order.
+  void particles_changed(ForcePipeline<D, Kernel>& pipeline) override {
     pipeline.rebuild_tree(ghost_margin_of_restart);
     s_.tree.update_h_max(s_.p.h);
   }
@@ -116,6 +116,13 @@ class RelativisticScheme final : public Scheme<D, Kernel> {
       p.thermal_rate[a] = rate - dot(v_centred_[a], p.a[a]);
     }
     recover_primitives(p, p.S, p.epsilon, *s_.eos, list, p.v, p.u, time);
+  }
+
+  // Per baryon, as the totals: nu, nu S, nu (epsilon - 1).
+  typename Scheme<D, Kernel>::Content content(std::size_t a, const Vec<D>&,
+                                              double) const override {
+    const double nu = s_.p.m[a];
+    return {nu, s_.p.S[a] * nu, nu * (s_.p.epsilon[a] - 1.0)};
   }
 
   // Per baryon (relativity/sr_state.hpp).
