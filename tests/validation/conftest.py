@@ -1,8 +1,12 @@
 """Shared helpers for the validation tests: run the engine on a problem file
-and read back what it wrote."""
+and read back what it wrote.
+
+KILONOVA_ENGINE names another binary to run instead of build/bin/kilonova
+(a second build directory, say)."""
 
 from __future__ import annotations
 
+import os
 import subprocess
 from pathlib import Path
 
@@ -12,12 +16,12 @@ from kilonova.comparison import compare_snapshot
 from kilonova.snapshot import find_snapshot, read_snapshot
 
 ROOT = Path(__file__).resolve().parents[2]
-ENGINE = ROOT / "build" / "bin" / "kilonova"
+ENGINE = Path(os.environ.get("KILONOVA_ENGINE", ROOT / "build" / "bin" / "kilonova"))
 PROBLEMS = ROOT / "problems"
 
 
 def run_engine(arguments, check=True, timeout=900):
-    """Runs build/bin/kilonova with the given arguments."""
+    """Runs the engine (build/bin/kilonova or KILONOVA_ENGINE) with the given arguments."""
     if not ENGINE.exists():
         pytest.fail(f"{ENGINE} is missing: run `make build` first")
     result = subprocess.run([str(ENGINE), *map(str, arguments)], capture_output=True, text=True,
