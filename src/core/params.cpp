@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <istream>
 
 #include "core/error.hpp"
 
@@ -147,6 +148,48 @@ RawParameters::Value value_of(const YAML::Node& node) {
   return value;
 }
 
+// A line number for messages (yaml-cpp counts from 0).
+int line_of(const YAML::Node& node) {
+  return node.Mark().line + 1;
+}
+
+// yaml-cpp keeps every pair of a map, a repeated key included, so the loop
+// over it would let the last one win silently: a repeat is an error. An empty
+// `section` means the top level, whose keys are the sections.
+void reject_repeated_keys(const std::string& file, const YAML::Node& map,
+                          const std::string& section) {
+  std::map<std::string, int> first_line;
+  for (const auto& entry : map) {
+    const std::string key = entry.first.Scalar();
+    const int line = line_of(entry.first);
+    const auto [first, inserted] = first_line.emplace(key, line);
+    if (inserted) continue;
+    if (section.empty())
+      throw InputError(fmt::format("{}: {}: section given twice, on lines {} and {}; merge them",
+                                   file, key, first->second, line));
+    throw InputError(fmt::format("{}: {}: given twice, on lines {} and {}; keep one", file,
+                                 full_key(section, key), first->second, line));
+  }
+}
+
+// The file's one YAML document. Anything after a '---' would be ignored, so a
+// second document that is not empty is an error.
+YAML::Node single_document(const std::string& file, std::istream& stream) {
+  std::vector<YAML::Node> documents;
+  try {
+    documents = YAML::LoadAll(stream);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(fmt::format("{}: line {}, column {}: malformed YAML: {}", file,
+                                 e.mark.line + 1, e.mark.column + 1, e.msg));
+  }
+  for (std::size_t i = 1; i < documents.size(); ++i)
+    if (!documents[i].IsNull())
+      throw InputError(fmt::format(
+          "{}: line {}: a second YAML document (after '---'); a parameter file is one document",
+          file, line_of(documents[i])));
+  return documents.empty() ? YAML::Node() : documents.front();
+}
+
 }  // namespace
 
 namespace {
@@ -271,25 +314,28 @@ RawParameters RawParameters::load(const std::string& file,
                                   const std::vector<std::string>& overrides) {
   RawParameters raw;
   raw.file_ = file;
-  if (!std::filesystem::is_regular_file(file))
+  std::error_code error;
+  const auto status = std::filesystem::status(file, error);
+  if (std::filesystem::is_directory(status))
+    throw InputError(fmt::format("{}: is a directory, expected a YAML parameter file", file));
+  if (!std::filesystem::exists(status))
     throw InputError(fmt::format("{}: cannot open parameter file (no such file)", file));
+  if (!std::filesystem::is_regular_file(status))
+    throw InputError(
+        fmt::format("{}: is not a regular file, expected a YAML parameter file", file));
   std::ifstream stream(file);
   if (!stream) throw InputError(fmt::format("{}: cannot open parameter file", file));
 
-  YAML::Node root;
-  try {
-    root = YAML::Load(stream);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(fmt::format("{}: line {}, column {}: malformed YAML: {}", file,
-                                 e.mark.line + 1, e.mark.column + 1, e.msg));
-  }
+  const YAML::Node root = single_document(file, stream);
   if (!root.IsMap())
     throw InputError(fmt::format("{}: expected a map of sections (Problem:, SPH:, ...)", file));
 
+  reject_repeated_keys(file, root, "");
   for (const auto& section : root) {
     const std::string name = section.first.Scalar();
     if (!section.second.IsMap())
       throw InputError(fmt::format("{}: {}: expected a section of 'key: value' lines", file, name));
+    reject_repeated_keys(file, section.second, name);
     auto& keys = raw.sections[name];
     for (const auto& entry : section.second) {
       const std::string key = entry.first.Scalar();

@@ -151,10 +151,11 @@ TEST(Params, ListForAScalarAndMapForAValueAreRejected) {
   }
 }
 
-// Loads a file with one Section:key set to `value` (plus the required density).
+// Loads a file with one Section:key set to `value` (plus the required density,
+// unless that is the key: a repeated key is an error of its own).
 bool accepted(const TempDir& dir, const std::string& section, const std::string& key,
               const std::string& value) {
-  std::string yaml = "Gas:\n  density: 1\n";
+  std::string yaml = key == "density" ? "Gas:\n" : "Gas:\n  density: 1\n";
   if (section == "Gas")
     yaml += "  " + key + ": " + value + "\n";
   else
@@ -314,9 +315,53 @@ TEST(Params, MissingFile) {
   const std::string message = load_error(file);
   EXPECT_CONTAINS(message, file);
   EXPECT_CONTAINS(message, "cannot open");
-  // A directory is not a parameter file either.
+}
+
+TEST(Params, ADirectoryIsSaidToBeOne) {
+  TempDir dir;
   const std::string directory = dir.path("");
-  EXPECT_CONTAINS(load_error(directory), "cannot open");
+  const std::string message = load_error(directory);
+  EXPECT_CONTAINS(message, directory);
+  EXPECT_CONTAINS(message, "is a directory, expected a YAML parameter file");
+  EXPECT_FALSE(contains(message, "no such file")) << message;
+}
+
+// yaml-cpp keeps both pairs of a repeated key; the loader must not let the
+// last one win silently.
+TEST(Params, RepeatedKeyNamesBothLines) {
+  TempDir dir;
+  const std::string file =
+      dir.write("p.yaml", "Gas:\n  density: 1\n  gamma: 1.4\n  density: 2\nRun:\n  steps: 3\n");
+  const std::string message = load_error(file);
+  EXPECT_CONTAINS(message, file);
+  EXPECT_CONTAINS(message, "Gas:density");
+  EXPECT_CONTAINS(message, "lines 2 and 4");
+  // In a flow map as well.
+  const std::string flow = dir.write("q.yaml", "Gas: {density: 1, density: 2}\n");
+  EXPECT_CONTAINS(load_error(flow), "Gas:density");
+}
+
+TEST(Params, RepeatedSectionNamesBothLines) {
+  TempDir dir;
+  const std::string file =
+      dir.write("p.yaml", "Gas:\n  density: 1\nRun:\n  steps: 3\n# more\nGas:\n  gamma: 1.6\n");
+  const std::string message = load_error(file);
+  EXPECT_CONTAINS(message, file);
+  EXPECT_CONTAINS(message, "Gas");
+  EXPECT_CONTAINS(message, "lines 1 and 6");
+}
+
+TEST(Params, SecondDocumentIsRejected) {
+  TempDir dir;
+  const std::string file = dir.write("p.yaml", "Gas:\n  density: 1\n---\nGas:\n  density: 2\n");
+  const std::string message = load_error(file);
+  EXPECT_CONTAINS(message, file);
+  EXPECT_CONTAINS(message, "line 4");
+  EXPECT_CONTAINS(message, "second YAML document");
+  // A leading '---' and a trailing one with nothing after it lose nothing.
+  EXPECT_EQ(load(dir.write("q.yaml", "---\nGas:\n  density: 3\n")).real("Gas", "density"), 3.0);
+  EXPECT_EQ(load(dir.write("r.yaml", "Gas:\n  density: 4\n---\n# end\n")).real("Gas", "density"),
+            4.0);
 }
 
 TEST(Params, OverridesReplaceFileValues) {
