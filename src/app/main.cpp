@@ -85,7 +85,8 @@ CommandLine parse_command_line(int argc, char** argv) {
       if (i + 1 >= args.size()) throw kilonova::InputError(arg + ": expects a checkpoint file");
       cl.restart = args[++i];
     } else if (!arg.empty() && arg[0] == '-') {
-      throw kilonova::InputError("unknown option '" + arg + "'; allowed: -P, --quiet, --overwrite, --restart");
+      throw kilonova::InputError("unknown option '" + arg +
+                                 "'; allowed: -P, --quiet, --overwrite, --restart");
     } else if (cl.file.empty()) {
       cl.file = arg;
     } else {
@@ -126,35 +127,47 @@ std::optional<int> launched_ranks() {
   return std::nullopt;
 }
 
-// Why `directory` cannot take a run's output, or nothing once it exists. It is
-// created here: only trying finds every path the system refuses (/proc/x).
+// Why `directory` cannot take a run's output, or nothing. Only trying finds
+// every path the system refuses (/proc/x), so the missing part is made and
+// removed again: the run makes it when it starts, and a run that fails before
+// that leaves nothing behind.
 std::optional<std::string> unusable_output_directory(const std::string& directory) {
   namespace fs = std::filesystem;
   std::error_code error;
   const fs::path path(directory);
-  if (fs::exists(path, error) && !fs::is_directory(path, error))
-    return fmt::format("'{}' {}", directory,
-                       fs::is_regular_file(path, error) ? "is a file, expected a directory"
-                                                        : "exists and is not a directory");
-  for (fs::path above = path.parent_path(); !above.empty(); above = above.parent_path()) {
-    if (fs::exists(above, error)) {
-      if (!fs::is_directory(above, error))
-        return fmt::format("'{}' lies below the file {}, expected a directory", directory,
-                           above.string());
-      break;
-    }
-    if (above == above.parent_path()) break;  // the root
+  std::optional<fs::path> made;  // the outermost part made here
+  if (fs::exists(path, error)) {
+    if (!fs::is_directory(path, error))
+      return fmt::format("'{}' {}", directory,
+                         fs::is_regular_file(path, error) ? "is a file, expected a directory"
+                                                          : "exists and is not a directory");
+  } else {
+    fs::path missing = path;  // the outermost part that does not exist
+    for (fs::path above = path.parent_path(); !above.empty() && !fs::exists(above, error);
+         above = above.parent_path())
+      missing = above;
+    const fs::path existing = missing.parent_path();
+    if (!existing.empty() && !fs::is_directory(existing, error))
+      return fmt::format("'{}' lies below the file {}, expected a directory", directory,
+                         existing.string());
+    fs::create_directories(path, error);
+    if (error) return fmt::format("'{}' cannot be created ({})", directory, error.message());
+    made = missing;
   }
-  fs::create_directories(path, error);
-  if (error) return fmt::format("'{}' cannot be created ({})", directory, error.message());
-  if (::access(directory.c_str(), W_OK | X_OK) != 0)
-    return fmt::format("'{}' is not writable", directory);
+  const bool writable = ::access(directory.c_str(), W_OK | X_OK) == 0;
+  if (made)
+    for (fs::path part = path; !part.empty(); part = part.parent_path()) {
+      fs::remove(part, error);  // empty: just made
+      if (part == *made) break;
+    }
+  if (!writable) return fmt::format("'{}' is not writable", directory);
   return std::nullopt;
 }
 
-// Output:directory is bad input, found before the initial conditions are set
-// up. Rank 0 alone creates it; every rank exits with its verdict.
-void prepare_output_directory(const kilonova::Parameters& params) {
+// An unusable Output:directory is bad input, found before the initial
+// conditions are set up. Rank 0 alone tries the path; every rank exits with
+// its verdict.
+void check_output_directory(const kilonova::Parameters& params) {
   const kilonova::OutputConfig output =
       kilonova::read_output_config(params, kilonova::read_time_config(params));
   const kilonova::Communicator comm = kilonova::Communicator::current();
@@ -192,7 +205,7 @@ int run(int argc, char** argv, int ranks, int rank) {
   }
   if (!cl.restart.empty() && cl.command != "run")
     throw kilonova::InputError("--restart: only for 'kilonova run'");
-  prepare_output_directory(params);
+  check_output_directory(params);
   try {
     kilonova::run_simulation(params, kilonova::RunOptions{cl.quiet, cl.restart});
   } catch (const kilonova::StoppedBySignal& stop) {

@@ -1,12 +1,15 @@
 """Bad input: exit code 2, one line naming the file (or option), the key and
 what is allowed, and nothing written under the final snapshot names."""
 
+import time
+
 import pytest
 
 from conftest import PROBLEMS, run_engine
 
 SOD = PROBLEMS / "sod.yaml"
 SRSHOCK = PROBLEMS / "srshock1d.yaml"
+SOD_LINES = SOD.read_text().count("\n")  # the file ends with a newline
 
 
 def write(tmp_path, text):
@@ -74,6 +77,17 @@ CASES = {
     "SR tube with the Newtonian scheme": (
         lambda t: ["run", SRSHOCK, "-P", "SPH:scheme=newtonian"],
         ["SPH:scheme", "must be special_relativistic for Problem:type srshock"]),
+    "repeated key": (
+        lambda t: ["run", write(t, SOD.read_text().replace("  type: sod\n",
+                                                           "  type: sod\n  type: sedov\n"))],
+        ["input.yaml", "Problem:type", "lines 5 and 6"]),
+    "repeated section": (lambda t: ["run", write(t, SOD.read_text() + "SPH:\n  eta: 1.3\n")],
+                         ["input.yaml", "SPH", f"lines 15 and {SOD_LINES + 1}"]),
+    "second document": (
+        lambda t: ["run", write(t, SOD.read_text() + "---\nProblem:\n  type: sedov\n")],
+        ["input.yaml", f"line {SOD_LINES + 2}", "second YAML document"]),
+    "directory as parameter file": (lambda t: ["run", t],
+                                    [" is a directory, expected a YAML parameter file"]),
     "unknown option": (lambda t: ["run", SOD, "--frobnicate"], ["--frobnicate"]),
     "unknown command": (lambda t: ["frobnicate"], ["frobnicate", "allowed: run"]),
 }
@@ -94,6 +108,46 @@ def test_bad_input_is_one_line_and_exit_code_2(tmp_path, case):
     for word in expected_words:
         assert word in lines[0], f"{word!r} not in {lines[0]!r}"
     assert not out.exists(), "a run that fails before its first step writes nothing"
+
+
+def one_error_line(result):
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith("kilonova: error: ")
+    return lines[0]
+
+
+def unusable_directories(t):
+    (t / "a_file").write_text("not a directory\n")
+    return {"a file": (t / "a_file", "is a file, expected a directory"),
+            "below a file": (t / "a_file" / "out", f"lies below the file {t / 'a_file'}"),
+            "not creatable": ("/proc/kilonova_out", "cannot be created")}
+
+
+@pytest.mark.parametrize("case", ["a file", "below a file", "not creatable"])
+def test_unusable_output_directory_is_bad_input(tmp_path, case):
+    directory, why = unusable_directories(tmp_path)[case]
+    # Given in the file: the message names the file; by -P: the option.
+    text = SOD.read_text().replace("directory: out/sod", f"directory: {directory}")
+    line = one_error_line(run_engine(["run", write(tmp_path, text), "--quiet"], check=False))
+    for word in ["input.yaml", "Output:directory", str(directory), why]:
+        assert word in line, f"{word!r} not in {line!r}"
+    line = one_error_line(
+        run_engine(["run", SOD, "-P", f"Output:directory={directory}", "--quiet"], check=False))
+    for word in [f"-P Output:directory={directory}", why]:
+        assert word in line, f"{word!r} not in {line!r}"
+
+
+def test_unusable_output_directory_is_found_before_the_initial_conditions(tmp_path):
+    (tmp_path / "a_file").write_text("")
+    # 96^3 particles take many seconds to set up.
+    start = time.monotonic()
+    line = one_error_line(run_engine(["run", PROBLEMS / "sedov3d.yaml", "-P",
+                                      "Problem:particles_per_side=96", "-P",
+                                      f"Output:directory={tmp_path / 'a_file'}"], check=False))
+    assert "Output:directory" in line
+    assert time.monotonic() - start < 5
 
 
 def test_help_and_version():
