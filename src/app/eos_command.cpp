@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "core/error.hpp"
 #include "core/params.hpp"
@@ -115,6 +117,40 @@ std::string column(double x, int width) {
   return std::isnan(x) ? fmt::format("{:>{}}", "nan", width) : fmt::format("{:{}.10e}", x, width);
 }
 
+// The i-th value of a list; a single value goes with every point.
+double nth(const std::vector<double>& values, std::size_t i) {
+  return values[values.size() == 1 ? 0 : i];
+}
+
+// docs/eos.md promises that no NaN or inf is passed on: a point whose result
+// overflows is refused, naming its inputs, before anything is printed. T alone
+// may be NaN, for an EOS that defines none.
+void check_finite(const EquationOfState& eos, const EosOptions& o, std::size_t i,
+                  const EosState& s) {
+  struct Quantity {
+    const char* name;
+    double value;
+    bool defined = true;
+  };
+  const Quantity quantities[] = {{"rho", s.density},
+                                 {"u", s.internal_energy},
+                                 {"T", s.temperature, eos.has_temperature()},
+                                 {"P", s.pressure},
+                                 {"c_s", s.sound_speed},
+                                 {"dP/drho|u", s.dP_drho_at_u},
+                                 {"dP/du|rho", s.dP_du_at_rho}};
+  std::vector<std::string> bad;
+  for (const Quantity& q : quantities)
+    if (q.defined && !std::isfinite(q.value))
+      bad.push_back(
+          fmt::format("{} = {}", q.name, std::isnan(q.value) ? "nan" : fmt::format("{}", q.value)));
+  if (bad.empty()) return;
+  throw InputError(fmt::format(
+      "eos: point {} (--rho {}, --{} {}) is out of range for {}: it gives {}; give smaller values",
+      i + 1, nth(o.rho, i), o.have_u ? "u" : "T", nth(o.have_u ? o.u : o.T, i), eos.name(),
+      fmt::join(bad, ", ")));
+}
+
 }  // namespace
 
 Parameters eos_parameters_from_overrides(const std::string& command,
@@ -135,6 +171,14 @@ int run_eos_command(const std::vector<std::string>& args) {
   if (o.have_T && !eos->has_temperature())
     throw InputError(fmt::format("eos --T: {} defines no temperature; give --u", eos->name()));
 
+  const std::size_t n = std::max(o.rho.size(), o.have_u ? o.u.size() : o.T.size());
+  std::vector<EosState> states;
+  for (std::size_t i = 0; i < n; ++i) {
+    states.push_back(o.have_u ? eos->evaluate(nth(o.rho, i), nth(o.u, i))
+                              : eos->evaluate_at_temperature(nth(o.rho, i), nth(o.T, i)));
+    check_finite(*eos, o, i, states.back());
+  }
+
   const Units units = read_units(params);
   if (o.units == "cgs")
     fmt::print("# EOS {}; cgs: rho g/cm^3, u erg/g, T K, P dyn/cm^2, c_s cm/s\n", eos->name());
@@ -142,15 +186,10 @@ int run_eos_command(const std::vector<std::string>& args) {
     fmt::print("# EOS {}; code units {}; T in K\n", eos->name(), units.description());
   fmt::print("# {:>16} {:>17} {:>17} {:>17} {:>17} {:>17} {:>17}\n", "rho", "u", "T", "P", "c_s",
              "dP/drho|u", "dP/du|rho");
-  const std::size_t n = std::max(o.rho.size(), o.have_u ? o.u.size() : o.T.size());
-  for (std::size_t i = 0; i < n; ++i) {
-    const double rho = o.rho[o.rho.size() == 1 ? 0 : i];
-    const EosState s = o.have_u ? eos->evaluate(rho, o.u[o.u.size() == 1 ? 0 : i])
-                                : eos->evaluate_at_temperature(rho, o.T[o.T.size() == 1 ? 0 : i]);
+  for (const EosState& s : states)
     fmt::print("{} {} {} {} {} {} {}\n", column(s.density, 18), column(s.internal_energy, 17),
                column(s.temperature, 17), column(s.pressure, 17), column(s.sound_speed, 17),
                column(s.dP_drho_at_u, 17), column(s.dP_du_at_rho, 17));
-  }
   if (eos->clamped_evaluations() > 0)
     fmt::print("# {} of {} points lay outside the EOS's domain and were clamped\n",
                eos->clamped_evaluations(), n);

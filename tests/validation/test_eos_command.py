@@ -163,6 +163,16 @@ BAD = {
                                   "1"], ["physical units", "Units:system"]),
     "named eos": (["piecewise_polytrope", "-P", "EOS:piecewise_polytrope=SLY", "--rho", "1",
                    "--u", "1"], ["did you mean 'SLy'", "APR4"]),
+    # Inputs whose results overflow: no inf or nan is printed (docs/eos.md).
+    "radiation overflows": (["maxwell_boltzmann", "-P", "EOS:radiation=true", "--rho", "1",
+                             "--u", "1e308"],
+                            ["point 1", "--rho 1", "--u 1e+308", "out of range", "inf"]),
+    "SLy overflows": (["piecewise_polytrope", "-P", "EOS:piecewise_polytrope=SLy", "--rho",
+                       "1e14,1e110", "--u", "0"], ["point 2", "--rho 1e+110", "out of range"]),
+    "ideal gas overflows": (["ideal_gas", "--rho", "1e300", "--u", "1e300"],
+                            ["--rho 1e+300", "--u 1e+300", "P = inf"]),
+    "temperature overflows": (["maxwell_boltzmann", "--rho", "1", "--T", "1e308"],
+                              ["--T 1e+308", "out of range"]),
 }
 
 
