@@ -2,13 +2,17 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "app/eos_command.hpp"
 #include "core/error.hpp"
 #include "core/params.hpp"
+#include "eos/helmholtz.hpp"
+#include "eos/tabulated.hpp"
 
 namespace kilonova {
 
@@ -24,6 +28,9 @@ const char* const eos_table_usage =
   --T-min T --T-max T           temperature range [K]       (default 1e2 .. 1e9)
   --n-T N                       temperature points          (default 71)
   --ye Y[,Y...]                 electron fractions          (default 0.5)
+  The ranges must lie inside the EOS's domain (helmholtz: 1e-12 <= rho Y_e <=
+  1e15 g/cm^3, 1e3 <= T <= 1e13 K; tabulated: its table's extent); the
+  default ones are cut to it.
 )";
 
 namespace {
@@ -71,6 +78,7 @@ EosTableOptions parse_eos_table_options(const std::vector<std::string>& args) {
     if (i + 1 >= args.size() || args[i + 1].empty())
       throw InputError(fmt::format("eos-table {}: expects a value", arg));
     const std::string& value = args[++i];
+    o.given.insert(arg);
     if (arg == "--output" || arg == "-o")
       o.output = value;
     else if (arg == "--rho-min")
@@ -115,17 +123,79 @@ std::unique_ptr<EquationOfState> make_eos_for_table(const EosTableOptions& optio
   return eos;
 }
 
+namespace {
+
+// The (rho, T) rectangle an EOS holds without clamping, in g/cm^3 and K.
+struct Domain {
+  double rho_min = 0.0, rho_max = std::numeric_limits<double>::infinity();
+  double temperature_min = 0.0, temperature_max = std::numeric_limits<double>::infinity();
+};
+
+Domain domain_of(const EquationOfState& eos) {
+  if (const auto* h = dynamic_cast<const HelmholtzEos*>(&eos))
+    return {h->rho_min(), h->rho_max(), h->t_min(), h->t_max()};
+  if (const auto* t = dynamic_cast<const TabulatedEos*>(&eos))
+    return {t->rho_min(), t->rho_max(), t->temperature_min(), t->temperature_max()};
+  return {};
+}
+
+// One axis [lo, hi] of the grid against the domain's [low, high].
+void fit_axis(const EosTableOptions& o, const std::string& eos, double& lo, double& hi, double low,
+              double high, const char* lo_option, const char* hi_option, const char* quantity,
+              const char* unit) {
+  // Within rounding of an edge is on it (a bound copied from a printout).
+  constexpr double tolerance = 1e-12;
+  auto fit = [&](double& bound, const char* option) {
+    if (!(bound > 0.0)) return;  // check_grid's error
+    const bool inside = bound >= low * (1 - tolerance) && bound <= high * (1 + tolerance);
+    if (!inside && o.given.count(option))
+      throw InputError(
+          fmt::format("eos-table {}: {:g} {} lies outside the domain of {}, {} in [{:g}, {:g}] {}",
+                      option, bound, unit, eos, quantity, low, high, unit));
+    bound = std::clamp(bound, low, high);  // onto the edge, or a default cut to the domain
+  };
+  fit(lo, lo_option);
+  fit(hi, hi_option);
+  // Defaults that missed the domain altogether: its whole extent instead.
+  if (!(lo < hi) && std::isfinite(high)) {
+    if (!o.given.count(lo_option)) lo = low;
+    if (!o.given.count(hi_option)) hi = high;
+  }
+}
+
+}  // namespace
+
+void fit_grid_to_domain(EosTableOptions& options, const EquationOfState& eos) {
+  const Domain d = domain_of(eos);
+  TableGrid& g = options.grid;
+  fit_axis(options, eos.name(), g.rho_min, g.rho_max, d.rho_min, d.rho_max, "--rho-min",
+           "--rho-max", "rho", "g/cm^3");
+  fit_axis(options, eos.name(), g.temperature_min, g.temperature_max, d.temperature_min,
+           d.temperature_max, "--T-min", "--T-max", "T", "K");
+}
+
 int run_eos_table_command(const std::vector<std::string>& args, const EosTableFactory& factory) {
   for (const std::string& arg : args)
     if (arg == "--help" || arg == "-h") {
       std::fputs(eos_table_usage, stdout);
       return 0;
     }
-  const EosTableOptions options = parse_eos_table_options(args);
+  EosTableOptions options = parse_eos_table_options(args);
   const std::unique_ptr<EquationOfState> eos = factory(options);
+  fit_grid_to_domain(options, *eos);
   write_stellarcollapse_table(*eos, options.grid, options.output);
-  fmt::print("eos-table: wrote {} ({} x {} x {} points of '{}', [ye][temp][rho])\n", options.output,
-             options.grid.ye.size(), options.grid.n_temperature, options.grid.n_rho, eos->name());
+  const TableGrid& g = options.grid;
+  fmt::print(
+      "eos-table: wrote {} ({} x {} x {} points of '{}', [ye][temp][rho]; rho {:g} .. {:g} "
+      "g/cm^3, T {:g} .. {:g} K)\n",
+      options.output, g.ye.size(), g.n_temperature, g.n_rho, eos->name(), g.rho_min, g.rho_max,
+      g.temperature_min, g.temperature_max);
+  // An EOS whose domain domain_of does not know may still have clamped.
+  if (eos->clamped_evaluations() > 0)
+    fmt::print(stderr,
+               "eos-table: warning: {} evaluations lay outside the domain of '{}' and were "
+               "clamped to its edge\n",
+               eos->clamped_evaluations(), eos->name());
   return 0;
 }
 

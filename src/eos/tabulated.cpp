@@ -424,10 +424,17 @@ void write_stellarcollapse_table(const EquationOfState& eos, const TableGrid& gr
   // One Y_e plane: the EOS has no composition.
   std::vector<double> pressure(plane), energy(plane), cs2(plane), dedt(plane), dpdrhoe(plane),
       dpderho(plane), gamma(plane);
+  // The edge nodes at the grid's bounds as given, not their round trip through
+  // log10, so that a grid on an EOS's domain edge stays inside it.
+  const auto axis_value = [](const std::vector<double>& axis, std::size_t k, double lo, double hi,
+                             double scale) {
+    return k == 0 ? lo : k + 1 == axis.size() ? hi : std::pow(10.0, axis[k]) * scale;
+  };
   for (std::size_t j = 0; j < n_temp; ++j) {
-    const double T = std::pow(10.0, logtemp[j]) * constants::MeV_in_K;
+    const double T =
+        axis_value(logtemp, j, grid.temperature_min, grid.temperature_max, constants::MeV_in_K);
     for (std::size_t i = 0; i < n_rho; ++i) {
-      const double rho = std::pow(10.0, logrho[i]);
+      const double rho = axis_value(logrho, i, grid.rho_min, grid.rho_max, 1.0);
       const std::size_t k = i + n_rho * j;
       const EosState s = eos.evaluate_at_temperature(rho, T);
       const double c2 = s.sound_speed * s.sound_speed;
@@ -441,11 +448,17 @@ void write_stellarcollapse_table(const EquationOfState& eos, const TableGrid& gr
       energy[k] = s.internal_energy;
       cs2[k] = c2;
       gamma[k] = rho * c2 / s.pressure;
-      // de/dT|rho in erg/g/MeV (stellarcollapse's unit), by central differences.
+      // de/dT|rho in erg/g/MeV (stellarcollapse's unit), by central differences,
+      // one-sided (second order) on the first and last rows: the probes stay
+      // on the grid's T range, which may end on the EOS's domain edge.
       constexpr double step = 1e-4;
-      const double u_up = eos.evaluate_at_temperature(rho, T * (1 + step)).internal_energy;
-      const double u_down = eos.evaluate_at_temperature(rho, T * (1 - step)).internal_energy;
-      dedt[k] = (u_up - u_down) / (2 * step * T) * constants::MeV_in_K;
+      const auto u_at = [&](double offset) {
+        return eos.evaluate_at_temperature(rho, T * (1 + offset * step)).internal_energy;
+      };
+      const double du_dT = j == 0            ? (-3 * s.internal_energy + 4 * u_at(1) - u_at(2)) / 2
+                           : j + 1 == n_temp ? (3 * s.internal_energy - 4 * u_at(-1) + u_at(-2)) / 2
+                                             : (u_at(1) - u_at(-1)) / 2;
+      dedt[k] = du_dT / (step * T) * constants::MeV_in_K;
       dpdrhoe[k] = s.dP_drho_at_u;
       dpderho[k] = s.dP_du_at_rho;
       if (!std::isfinite(dpdrhoe[k]))
