@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cstdio>
 #include <optional>
 
 #include "core/error.hpp"
@@ -9,6 +10,7 @@
 #include "kernels/kernels.hpp"
 #include "kilonova/version.hpp"
 #include "parallel/communicator.hpp"
+#include "parallel/thread_share.hpp"
 
 namespace kilonova {
 
@@ -41,12 +43,30 @@ std::optional<Checkpoint> checkpoint_to_restart(const Parameters& params,
                version_string, git_commit);
   return checkpoint;
 }
+
+// Rank 0's start-up line (ranks x threads), also under --quiet when the run is
+// distributed or oversubscribed, and one warning when the threads exceed the
+// cores.
+void report_threads(const ThreadLayout& layout, const RunOptions& options,
+                    const Communicator& comm) {
+  if (comm.rank() != 0) return;
+  if (!options.quiet || layout.ranks > 1 || layout.oversubscribed) {
+    fmt::print("kilonova: {}\n", layout.describe());
+    std::fflush(stdout);
+  }
+  if (layout.oversubscribed) fmt::print(stderr, "kilonova: warning: {}\n", layout.warning());
+}
 }  // namespace
 
 void run_simulation(const Parameters& params, const RunOptions& options) {
+  const Communicator comm = Communicator::current();
+  // Before any OpenMP parallel region.
+  const ThreadLayout layout = share_threads(comm);
+  const int dimension = static_cast<int>(params.integer("Problem", "dimension"));
   std::optional<Checkpoint> checkpoint = checkpoint_to_restart(params, options);
+  report_threads(layout, options, comm);
   install_stop_signal_handlers();
-  switch (params.integer("Problem", "dimension")) {
+  switch (dimension) {
     case 1:
       return run_in_dimension<1>(params, options, checkpoint);
     case 2:

@@ -161,6 +161,22 @@ void Communicator::barrier() const {
 #endif
 }
 
+int Communicator::node_leader() const {
+#ifdef KILONOVA_HAVE_MPI
+  if (world_) {
+    MPI_Comm node = MPI_COMM_NULL;
+    check(MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &node),
+          "Comm_split_type");
+    int leader = rank_;
+    const int status = MPI_Allreduce(MPI_IN_PLACE, &leader, 1, MPI_INT, MPI_MIN, node);
+    MPI_Comm_free(&node);
+    check(status, "Allreduce");
+    return leader;
+  }
+#endif
+  return 0;
+}
+
 namespace {
 
 // One rank: every reduction is the identity. Shared by the typed overloads.

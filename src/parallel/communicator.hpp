@@ -61,6 +61,11 @@ class Communicator {
   int size() const { return size_; }
   void barrier() const;
 
+  // The lowest rank of those sharing this rank's node (its memory: an
+  // MPI_COMM_TYPE_SHARED split), which names the node; 0 for a single rank.
+  // Collective.
+  int node_leader() const;
+
 #ifdef KILONOVA_HAVE_MPI
   // The MPI communicator (MPI_COMM_WORLD; MPI_COMM_SELF for single()) for
   // libraries that take one, such as parallel HDF5, as its Fortran handle so

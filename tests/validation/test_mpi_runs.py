@@ -11,6 +11,7 @@ complete files and a resumable run."""
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
@@ -229,3 +230,62 @@ def test_distributed_run_killed_at_random_moments_leaves_complete_files_and_resu
         mpi_run(resume_ranks, 1, "sod.yaml", directory, overrides,
                 extra=["--restart", str(checkpoint)])
         assert_same_run(reference, directory)
+
+
+# Threads per rank (issue 15, item 9): left to the OpenMP default, every rank
+# started one thread per core, so 3 ranks on 2 cores ran 6 threads and a 1 s
+# Sod tube took 200 s. --bind-to none gives every rank the whole affinity
+# mask (OpenMPI binds up to 2 ranks to a core each), so the share is cores // K.
+CORES = len(os.sched_getaffinity(0))
+SHORT_SOD = ["TimeIntegration:end_time=0.04", "Output:times=[0.02]"]
+
+
+def mpi_run_default_threads(ranks, directory, omp_num_threads=None, bind="none", timeout=120):
+    environment = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    environment.pop("OMP_NUM_THREADS", None)
+    if omp_num_threads is not None:
+        environment["OMP_NUM_THREADS"] = str(omp_num_threads)
+    command = [MPIRUN, "--oversubscribe", "--allow-run-as-root", "--bind-to", bind, "-np",
+               str(ranks), str(ENGINE), "run", str(PROBLEMS / "sod.yaml"), "-P",
+               f"Output:directory={directory}", "--quiet"]
+    for item in SHORT_SOD:
+        command += ["-P", item]
+    try:
+        result = subprocess.run(command, capture_output=True, text=True, timeout=timeout,
+                                env=environment)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"{ranks} ranks with OMP_NUM_THREADS={omp_num_threads} did not finish in "
+                    f"{timeout} s (one process takes about a second): oversubscribed threads")
+    assert result.returncode == 0, result.stderr
+    with open(directory / "timings.json") as f:
+        return result, json.load(f)
+
+
+def test_ranks_share_the_cores_when_omp_num_threads_is_unset(tmp_path):
+    result, timings = mpi_run_default_threads(3, tmp_path)
+    threads = max(1, CORES // 3)
+    assert timings["ranks"] == 3 and timings["threads"] == threads
+    # The start-up line, printed under --quiet for a distributed run.
+    assert f"kilonova: 3 ranks x {threads} thread" in result.stdout.splitlines()[0]
+    warnings = [line for line in result.stderr.splitlines() if "oversubscribed" in line]
+    assert len(warnings) == (1 if 3 * threads > CORES else 0), result.stderr
+
+
+@pytest.mark.skipif(CORES < 2, reason="needs 2 cores")
+def test_two_ranks_on_their_share_do_not_warn(tmp_path):
+    result, timings = mpi_run_default_threads(2, tmp_path)
+    assert timings["threads"] == CORES // 2
+    assert "warning" not in result.stderr, result.stderr
+
+
+@pytest.mark.skipif(CORES < 2, reason="needs 2 cores")
+def test_omp_num_threads_is_respected_and_oversubscription_warns_once(tmp_path):
+    # 2 ranks bound to a core each, 2 threads each: 4 threads on 2 cores.
+    # (Unbound, 4 threads on 2 cores of this Sod tube take minutes, not seconds.)
+    result, timings = mpi_run_default_threads(2, tmp_path, omp_num_threads=2, bind="core")
+    assert timings["threads"] == 2
+    warnings = [line for line in result.stderr.splitlines() if "oversubscribed" in line]
+    assert warnings == ["kilonova: warning: oversubscribed: 2 ranks start 4 threads on the 2 "
+                        "cores of their node; threads that share a core wait for each other at "
+                        "every step (start fewer ranks, or lower OMP_NUM_THREADS)"], result.stderr
+    assert result.stdout.splitlines()[0] == "kilonova: 2 ranks x 2 threads on 2 cores"
