@@ -15,8 +15,8 @@ void declare_atmosphere_parameters(ParameterSchema& schema) {
   schema.add(greater_than(real_param("Problem", "base_density", 1.0, "rho0 at z = 0"), 0.0));
   schema.add(greater_than(
       real_param("Problem", "sound_speed", 1.0, "isothermal sound speed c (P = c^2 rho)"), 0.0));
-  schema.add(greater_than(real_param("Problem", "height", 1.0, "height of the box (last axis)"),
-                          0.0));
+  schema.add(
+      greater_than(real_param("Problem", "height", 1.0, "height of the box (last axis)"), 0.0));
   schema.add(greater_than(
       real_param("Problem", "width", 0.25, "width of the box across the field (2D/3D)"), 0.0));
   schema.add(at_least(integer_param("Problem", "resolution", 64,
@@ -27,8 +27,47 @@ void declare_atmosphere_parameters(ParameterSchema& schema) {
                                  "(1: no blob)"),
                       1.0));
   schema.add(greater_than(real_param("Problem", "blob_radius", 0.1, "radius of the blob"), 0.0));
-  schema.add(greater_than(real_param("Problem", "blob_height", 0.6, "height of the blob's centre"),
-                          0.0));
+  schema.add(
+      greater_than(real_param("Problem", "blob_height", 0.6, "height of the blob's centre"), 0.0));
+}
+
+namespace {
+
+// A cubic lattice of `resolution` layers up the height and spacings as near
+// to height / resolution as divide the width.
+template <int D>
+struct AtmosphereLattice {
+  Vec<D> box, step;
+  std::array<double, D> count;  // whole numbers (no overflow before run.cpp refuses a count)
+
+  double points() const {
+    double n = 1.0;
+    for (double c : count) n *= c;
+    return n;
+  }
+};
+
+template <int D>
+AtmosphereLattice<D> atmosphere_lattice(const Parameters& params) {
+  const double height = params.real("Problem", "height");
+  const double width = params.real("Problem", "width");
+  const long n = params.integer("Problem", "resolution");
+  const double spacing = height / static_cast<double>(n);
+  AtmosphereLattice<D> l;
+  for (int i = 0; i < D; ++i) {
+    const bool vertical = i == D - 1;
+    l.box[i] = vertical ? height : width;
+    l.count[i] = vertical ? static_cast<double>(n) : std::max(1.0, std::round(width / spacing));
+    l.step[i] = l.box[i] / l.count[i];
+  }
+  return l;
+}
+
+}  // namespace
+
+template <int D>
+double atmosphere_particle_count(const Parameters& params) {
+  return atmosphere_lattice<D>(params).points();
 }
 
 template <int D>
@@ -45,21 +84,15 @@ InitialConditions<D> make_atmosphere(const Parameters& params, const EquationOfS
                             D));
   const double rho0 = params.real("Problem", "base_density");
   const double c = params.real("Problem", "sound_speed");
-  const double height = params.real("Problem", "height");
   const double width = params.real("Problem", "width");
-  const long n = params.integer("Problem", "resolution");
   const double scale_height = c * c / g;
-  const double spacing = height / static_cast<double>(n);
+  const AtmosphereLattice<D> l = atmosphere_lattice<D>(params);
 
   InitialConditions<D> ic;
-  Vec<D> step;
+  ic.box_length = l.box;
+  const Vec<D>& step = l.step;
   std::array<long, D> count;
-  for (int i = 0; i < D; ++i) {
-    const bool vertical = i == D - 1;
-    ic.box_length[i] = vertical ? height : width;
-    count[i] = vertical ? n : std::max(1L, std::lround(width / spacing));
-    step[i] = ic.box_length[i] / static_cast<double>(count[i]);
-  }
+  for (int i = 0; i < D; ++i) count[i] = static_cast<long>(l.count[i]);
   double cell = 1.0;
   for (int i = 0; i < D; ++i) cell *= step[i];
   const std::vector<Vec<D>> points = cubic_lattice<D>(Vec<D>{}, step, count);
@@ -85,11 +118,12 @@ InitialConditions<D> make_atmosphere(const Parameters& params, const EquationOfS
   return ic;
 }
 
-template InitialConditions<1> make_atmosphere<1>(const Parameters&, const EquationOfState&,
-                                                 double);
-template InitialConditions<2> make_atmosphere<2>(const Parameters&, const EquationOfState&,
-                                                 double);
-template InitialConditions<3> make_atmosphere<3>(const Parameters&, const EquationOfState&,
-                                                 double);
+template double atmosphere_particle_count<1>(const Parameters&);
+template double atmosphere_particle_count<2>(const Parameters&);
+template double atmosphere_particle_count<3>(const Parameters&);
+
+template InitialConditions<1> make_atmosphere<1>(const Parameters&, const EquationOfState&, double);
+template InitialConditions<2> make_atmosphere<2>(const Parameters&, const EquationOfState&, double);
+template InitialConditions<3> make_atmosphere<3>(const Parameters&, const EquationOfState&, double);
 
 }  // namespace kilonova

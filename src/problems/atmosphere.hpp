@@ -16,6 +16,10 @@ template <int D>
 InitialConditions<D> make_atmosphere(const Parameters& params, const EquationOfState& eos,
                                      double eta);
 
+// The particles make_atmosphere builds, without building them.
+template <int D>
+double atmosphere_particle_count(const Parameters& params);
+
 // rho(z) / rho0 of the isothermal atmosphere of scale height H.
 inline double isothermal_profile(double z, double scale_height) {
   return std::exp(-z / scale_height);

@@ -120,10 +120,9 @@ template <int D>
 std::vector<Vec<D>> arrange_particles(LatticeKind kind, const Vec<D>& box, double points_per_volume,
                                       const std::string& kernel, double eta, int glass_steps) {
   if (kind != LatticeKind::Glass) return fill_box<D>(kind, box, points_per_volume);
-  double volume = 1.0;
-  for (int i = 0; i < D; ++i) volume *= box[i];
   auto points = random_points<D>(
-      box, static_cast<std::size_t>(std::llround(points_per_volume * volume)), 20261213);
+      box, static_cast<std::size_t>(lattice_point_count<D>(kind, box, points_per_volume)),
+      20261213);
   with_kernel(kernel,
               [&](auto k) { relax_to_glass<decltype(k), D>(points, box, eta, glass_steps); });
   return points;

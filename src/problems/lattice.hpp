@@ -53,45 +53,83 @@ inline bool lattice_exists_in(LatticeKind kind, int dimension) {
          (kind != LatticeKind::ClosePacked || dimension == 3);
 }
 
-// The lattice of the given kind that tiles the box [0, L) exactly (so it is
-// continuous across periodic faces) with about `points_per_volume` points
-// per unit volume; spacings are stretched by at most a few per cent per axis
-// to make the counts whole (and even where the packing alternates rows).
-// Hexagonal is 2D only, close-packed 3D only.
+// The points per axis of the lattice of the given kind that tiles the box
+// [0, L) exactly (so it is continuous across periodic faces) with about
+// `points_per_volume` points per unit volume; spacings are stretched by at
+// most a few per cent per axis to make the counts whole (and even where the
+// packing alternates rows). Whole numbers as doubles, so that a box too large
+// for memory is counted without overflow; a glass has as many points as the
+// volume asks for, in one count. Hexagonal is 2D only, close-packed 3D only.
 template <int D>
-std::vector<Vec<D>> fill_box(LatticeKind kind, const Vec<D>& box, double points_per_volume) {
-  auto count = [](double length, double spacing, long multiple) {
-    return std::max(multiple, multiple * std::lround(length / (spacing * multiple)));
+std::array<double, D> lattice_counts(LatticeKind kind, const Vec<D>& box,
+                                     double points_per_volume) {
+  auto count = [](double length, double spacing, double multiple) {
+    return std::max(multiple, multiple * std::round(length / (spacing * multiple)));
   };
+  std::array<double, D> n;
+  n.fill(1.0);
   if (kind == LatticeKind::Cubic) {
     const double a = std::pow(1.0 / points_per_volume, 1.0 / D);
-    std::array<long, D> n;
-    Vec<D> spacing, lo;
-    for (int i = 0; i < D; ++i) n[i] = count(box[i], a, 1), spacing[i] = box[i] / n[i];
-    return cubic_lattice<D>(lo, spacing, n);
+    for (int i = 0; i < D; ++i) n[i] = count(box[i], a, 1);
+    return n;
   }
-  if (kind == LatticeKind::Glass)
-    throw std::invalid_argument("a glass is made by relax_to_glass, not fill_box");
+  if (kind == LatticeKind::Glass) {
+    double volume = 1.0;
+    for (int i = 0; i < D; ++i) volume *= box[i];
+    n[0] = std::round(points_per_volume * volume);
+    return n;
+  }
   if (kind == LatticeKind::Hexagonal && D != 2)
     throw std::invalid_argument("the hexagonal lattice is two-dimensional");
   if (kind == LatticeKind::ClosePacked && D != 3)
     throw std::invalid_argument("the close-packed lattice is three-dimensional");
+  if constexpr (D == 2) {
+    // Rows along x a apart, rows sqrt(3)/2 a apart.
+    const double a = std::sqrt(2.0 / (std::sqrt(3.0) * points_per_volume));
+    n = {count(box[0], a, 1), count(box[1], a * std::sqrt(3.0) / 2.0, 2)};
+  } else if constexpr (D == 3) {
+    // Triangular layers sqrt(2/3) a apart.
+    const double a = std::cbrt(std::sqrt(2.0) / points_per_volume);
+    n = {count(box[0], a, 1), count(box[1], a * std::sqrt(3.0) / 2.0, 2),
+         count(box[2], a * std::sqrt(2.0 / 3.0), 2)};
+  }
+  return n;
+}
+
+// The points of lattice_counts, which fill_box and relax_to_glass place.
+template <int D>
+double lattice_point_count(LatticeKind kind, const Vec<D>& box, double points_per_volume) {
+  double total = 1.0;
+  for (double n : lattice_counts<D>(kind, box, points_per_volume)) total *= n;
+  return total;
+}
+
+// The lattice of lattice_counts, filling the box.
+template <int D>
+std::vector<Vec<D>> fill_box(LatticeKind kind, const Vec<D>& box, double points_per_volume) {
+  if (kind == LatticeKind::Glass)
+    throw std::invalid_argument("a glass is made by relax_to_glass, not fill_box");
+  const std::array<double, D> counts = lattice_counts<D>(kind, box, points_per_volume);
+  std::array<long, D> n;
+  for (int i = 0; i < D; ++i) n[i] = static_cast<long>(counts[i]);
+  if (kind == LatticeKind::Cubic) {
+    Vec<D> spacing, lo;
+    for (int i = 0; i < D; ++i) spacing[i] = box[i] / n[i];
+    return cubic_lattice<D>(lo, spacing, n);
+  }
 
   std::vector<Vec<D>> points;
   if constexpr (D == 2) {
-    // Rows along x a apart, rows sqrt(3)/2 a apart, alternate rows shifted a/2.
-    const double a = std::sqrt(2.0 / (std::sqrt(3.0) * points_per_volume));
-    const long nx = count(box[0], a, 1), ny = count(box[1], a * std::sqrt(3.0) / 2.0, 2);
+    // Alternate rows shifted a/2.
+    const long nx = n[0], ny = n[1];
     const double ax = box[0] / nx, ay = box[1] / ny;
     for (long j = 0; j < ny; ++j)
       for (long i = 0; i < nx; ++i)
         points.push_back(Vec<D>{{(i + 0.25 + 0.5 * (j % 2)) * ax, (j + 0.5) * ay}});
   } else if constexpr (D == 3) {
-    // ABAB stacking of triangular layers sqrt(2/3) a apart; B layers shifted
-    // by (a/2, a/(2 sqrt 3)) in the plane.
-    const double a = std::cbrt(std::sqrt(2.0) / points_per_volume);
-    const long nx = count(box[0], a, 1), ny = count(box[1], a * std::sqrt(3.0) / 2.0, 2),
-               nz = count(box[2], a * std::sqrt(2.0 / 3.0), 2);
+    // ABAB stacking of triangular layers; B layers shifted by (a/2, a/(2 sqrt 3))
+    // in the plane.
+    const long nx = n[0], ny = n[1], nz = n[2];
     const double ax = box[0] / nx, ay = box[1] / ny, az = box[2] / nz;
     for (long k = 0; k < nz; ++k)
       for (long j = 0; j < ny; ++j)

@@ -1,6 +1,8 @@
 #include "problems/problem.hpp"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "core/error.hpp"
 #include "core/params.hpp"
@@ -33,6 +35,31 @@ InitialConditions<D> make_initial_conditions(const Parameters& params, const Equ
   if (type == "srshock") return make_srshock<D>(params, eos, eta);
   if (type == "atmosphere") return make_atmosphere<D>(params, eos, eta);
   throw std::logic_error("problem without initial conditions: " + type);
+}
+
+namespace {
+
+template <int D>
+ParticleCount particle_count(const Parameters& params) {
+  const std::string& type = params.string("Problem", "type");
+  if (type == "sod" || type == "srshock") return {sod_particle_count<D>(params), "resolution"};
+  if (type == "sedov") return {sedov_particle_count<D>(params), "particles_per_side"};
+  if (type == "atmosphere") return {atmosphere_particle_count<D>(params), "resolution"};
+  throw std::logic_error("problem without a particle count: " + type);
+}
+
+}  // namespace
+
+ParticleCount initial_particle_count(const Parameters& params, int dimension) {
+  switch (dimension) {
+    case 1:
+      return particle_count<1>(params);
+    case 2:
+      return particle_count<2>(params);
+    case 3:
+      return particle_count<3>(params);
+  }
+  throw std::logic_error("no particle count in " + std::to_string(dimension) + "D");
 }
 
 template <int D>

@@ -26,6 +26,15 @@ template <int D>
 InitialConditions<D> make_initial_conditions(const Parameters& params, const EquationOfState& eos,
                                              double eta);
 
+// The particles make_initial_conditions will build, counted from the
+// parameters alone (a double: a count too large for memory is counted
+// without overflow), and the Problem key that sets it.
+struct ParticleCount {
+  double count;
+  const char* key;
+};
+ParticleCount initial_particle_count(const Parameters& params, int dimension);
+
 // Fills m, rho, u and the first guess of h for particles of a uniform state;
 // ids are assigned from `first_id`.
 template <int D>

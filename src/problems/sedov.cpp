@@ -36,26 +36,53 @@ void declare_sedov_parameters(ParameterSchema& schema) {
                       0.0));
 }
 
+namespace {
+
+// The box and the arrangement of its particles.
 template <int D>
-InitialConditions<D> make_sedov(const Parameters& params, const EquationOfState& eos, double eta) {
+struct SedovLattice {
+  LatticeKind kind;
+  Vec<D> box;
+  double volume = 1.0, number_density;
+};
+
+template <int D>
+SedovLattice<D> sedov_lattice(const Parameters& params) {
   const double side = params.real("Problem", "box_size");
   const long per_side = params.integer("Problem", "particles_per_side");
-  const double rho0 = params.real("Problem", "ambient_density");
-  const bool octant = params.boolean("Problem", "octant");
-  const LatticeKind kind = lattice_kind(params.string("Problem", "lattice"));
-  if (!lattice_exists_in(kind, D))
+  SedovLattice<D> l;
+  l.kind = lattice_kind(params.string("Problem", "lattice"));
+  if (!lattice_exists_in(l.kind, D))
     params.fail("Problem", "lattice",
                 fmt::format("'{}' does not exist in {}D; allowed: cubic{}, glass",
                             params.string("Problem", "lattice"), D,
                             D == 2 ? ", hexagonal" : (D == 3 ? ", close_packed" : "")));
+  for (int i = 0; i < D; ++i) l.box[i] = side, l.volume *= side;
+  l.number_density = std::pow(static_cast<double>(per_side) / side, D);
+  return l;
+}
+
+}  // namespace
+
+template <int D>
+double sedov_particle_count(const Parameters& params) {
+  const SedovLattice<D> l = sedov_lattice<D>(params);
+  return lattice_point_count<D>(l.kind, l.box, l.number_density);
+}
+
+template <int D>
+InitialConditions<D> make_sedov(const Parameters& params, const EquationOfState& eos, double eta) {
+  const double side = params.real("Problem", "box_size");
+  const double rho0 = params.real("Problem", "ambient_density");
+  const bool octant = params.boolean("Problem", "octant");
+  const SedovLattice<D> l = sedov_lattice<D>(params);
 
   InitialConditions<D> ic;
-  double volume = 1.0;
-  for (int i = 0; i < D; ++i) ic.box_length[i] = side, volume *= side;
-  const double number_density = std::pow(static_cast<double>(per_side) / side, D);
+  ic.box_length = l.box;
+  const double volume = l.volume;
   const std::vector<Vec<D>> points =
-      arrange_particles<D>(kind, ic.box_length, number_density, params.string("SPH", "kernel"), eta,
-                           static_cast<int>(params.integer("Problem", "glass_steps")));
+      arrange_particles<D>(l.kind, ic.box_length, l.number_density, params.string("SPH", "kernel"),
+                           eta, static_cast<int>(params.integer("Problem", "glass_steps")));
   const double mass = rho0 * volume / static_cast<double>(points.size());
   const double u0 = eos.internal_energy(rho0, params.real("Problem", "ambient_pressure"));
   append_uniform_state<D>(ic.particles, points, mass, rho0, Vec<D>{}, u0, eta);
@@ -80,6 +107,10 @@ InitialConditions<D> make_sedov(const Parameters& params, const EquationOfState&
     if (norm(p.x[a] - centre) < r0) p.u[a] = u0 + energy / balloon_mass;
   return ic;
 }
+
+template double sedov_particle_count<1>(const Parameters&);
+template double sedov_particle_count<2>(const Parameters&);
+template double sedov_particle_count<3>(const Parameters&);
 
 template InitialConditions<1> make_sedov<1>(const Parameters&, const EquationOfState&, double);
 template InitialConditions<2> make_sedov<2>(const Parameters&, const EquationOfState&, double);

@@ -12,4 +12,8 @@ void declare_sedov_parameters(ParameterSchema& schema);
 template <int D>
 InitialConditions<D> make_sedov(const Parameters& params, const EquationOfState& eos, double eta);
 
+// The particles make_sedov builds, without building them.
+template <int D>
+double sedov_particle_count(const Parameters& params);
+
 }  // namespace kilonova

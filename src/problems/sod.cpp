@@ -38,18 +38,28 @@ void declare_sod_parameters(ParameterSchema& schema) {
 
 namespace {
 
-long layers(double length, double spacing) {
-  return std::max(1L, std::lround(length / spacing));
+// Whole layers as a double: a count too large for memory must not overflow
+// before run.cpp refuses it.
+double layers(double length, double spacing) {
+  return std::max(1.0, std::round(length / spacing));
 }
-
-}  // namespace
 
 // Both states are cubic lattices of particles of one mass. The left state has
 // spacing 1/resolution; the right state has the transverse spacing nearest to
 // (rho_L/rho_R)^(1/D) times that which divides the periodic width, and the
 // x-spacing that gives its density exactly with the same particle mass.
 template <int D>
-InitialConditions<D> make_sod(const Parameters& params, const EquationOfState& eos, double eta) {
+struct TubeLattice {
+  double nx_left, nt_left, sx_left, st_left, mass;
+  double nx_right, nt_right, sx_right, st_right;
+
+  double count() const {
+    return nx_left * std::pow(nt_left, D - 1) + nx_right * std::pow(nt_right, D - 1);
+  }
+};
+
+template <int D>
+TubeLattice<D> tube_lattice(const Parameters& params) {
   const double x_min = 0.0;  // the tube fills the box, whose lower corner is the origin
   const double x_max = params.real("Problem", "x_max");
   const double interface = params.real("Problem", "interface");
@@ -58,7 +68,43 @@ InitialConditions<D> make_sod(const Parameters& params, const EquationOfState& e
   if (!(x_min < interface && interface < x_max))
     params.fail("Problem", "interface",
                 fmt::format("must lie inside the tube, {} < interface < {}", x_min, x_max));
+  const double rho_left = params.real("Problem", "left_density");
+  const double rho_right = params.real("Problem", "right_density");
 
+  TubeLattice<D> t;
+  const double spacing = 1.0 / resolution;
+  t.nx_left = std::round((interface - x_min) * resolution);
+  if (t.nx_left < 1)
+    params.fail(
+        "Problem", "resolution",
+        fmt::format("gives no particle in the left state (need >= {})", 1.0 / (interface - x_min)));
+  t.nt_left = D > 1 ? layers(width, spacing) : 1;
+  t.sx_left = (interface - x_min) / t.nx_left;
+  t.st_left = width / t.nt_left;
+  t.mass = rho_left * t.sx_left * std::pow(t.st_left, D - 1);
+
+  const double spacing_ratio = std::pow(rho_left / rho_right, 1.0 / D);
+  t.nt_right = D > 1 ? layers(width, t.st_left * spacing_ratio) : 1;
+  t.st_right = width / t.nt_right;
+  t.sx_right = t.mass / (rho_right * std::pow(t.st_right, D - 1));
+  // Whole layers only: the last one must stay inside the box.
+  t.nx_right = std::floor((x_max - interface) / t.sx_right * (1 + 1e-12));
+  if (t.nx_right < 1) params.fail("Problem", "resolution", "gives no particle in the right state");
+  return t;
+}
+
+}  // namespace
+
+template <int D>
+double sod_particle_count(const Parameters& params) {
+  return tube_lattice<D>(params).count();
+}
+
+template <int D>
+InitialConditions<D> make_sod(const Parameters& params, const EquationOfState& eos, double eta) {
+  const double x_max = params.real("Problem", "x_max");
+  const double interface = params.real("Problem", "interface");
+  const double width = params.real("Problem", "transverse_width");
   struct State {
     double rho, v, P;
   };
@@ -67,44 +113,31 @@ InitialConditions<D> make_sod(const Parameters& params, const EquationOfState& e
   const State right{params.real("Problem", "right_density"),
                     params.real("Problem", "right_velocity"),
                     params.real("Problem", "right_pressure")};
-
-  const double spacing = 1.0 / resolution;
-  const long nx_left = std::lround((interface - x_min) * resolution);
-  if (nx_left < 1)
-    params.fail(
-        "Problem", "resolution",
-        fmt::format("gives no particle in the left state (need >= {})", 1.0 / (interface - x_min)));
-  const long nt_left = D > 1 ? layers(width, spacing) : 1;
-  const double sx_left = (interface - x_min) / static_cast<double>(nx_left);
-  const double st_left = width / static_cast<double>(nt_left);
-  const double mass = left.rho * sx_left * std::pow(st_left, D - 1);
-
-  const double spacing_ratio = std::pow(left.rho / right.rho, 1.0 / D);
-  const long nt_right = D > 1 ? layers(width, st_left * spacing_ratio) : 1;
-  const double st_right = width / static_cast<double>(nt_right);
-  const double sx_right = mass / (right.rho * std::pow(st_right, D - 1));
-  // Whole layers only: the last one must stay inside the box.
-  const long nx_right = static_cast<long>(std::floor((x_max - interface) / sx_right * (1 + 1e-12)));
-  if (nx_right < 1) params.fail("Problem", "resolution", "gives no particle in the right state");
+  const TubeLattice<D> t = tube_lattice<D>(params);
+  const double mass = t.mass;
 
   InitialConditions<D> ic;
   ic.box_length[0] = x_max;
   for (int i = 1; i < D; ++i) ic.box_length[i] = width;
 
-  auto add_state = [&](const State& s, double x0, double sx, double st, long nx, long nt) {
+  auto add_state = [&](const State& s, double x0, double sx, double st, double nx, double nt) {
     Vec<D> lo, step;
     std::array<long, D> count;
-    lo[0] = x0, step[0] = sx, count[0] = nx;
-    for (int i = 1; i < D; ++i) lo[i] = 0.0, step[i] = st, count[i] = nt;
+    lo[0] = x0, step[0] = sx, count[0] = static_cast<long>(nx);
+    for (int i = 1; i < D; ++i) lo[i] = 0.0, step[i] = st, count[i] = static_cast<long>(nt);
     Vec<D> velocity;
     velocity[0] = s.v;
     append_uniform_state<D>(ic.particles, cubic_lattice<D>(lo, step, count), mass, s.rho, velocity,
                             eos.internal_energy(s.rho, s.P), eta);
   };
-  add_state(left, x_min, sx_left, st_left, nx_left, nt_left);
-  add_state(right, interface, sx_right, st_right, nx_right, nt_right);
+  add_state(left, 0.0, t.sx_left, t.st_left, t.nx_left, t.nt_left);
+  add_state(right, interface, t.sx_right, t.st_right, t.nx_right, t.nt_right);
   return ic;
 }
+
+template double sod_particle_count<1>(const Parameters&);
+template double sod_particle_count<2>(const Parameters&);
+template double sod_particle_count<3>(const Parameters&);
 
 template InitialConditions<1> make_sod<1>(const Parameters&, const EquationOfState&, double);
 template InitialConditions<2> make_sod<2>(const Parameters&, const EquationOfState&, double);

@@ -20,4 +20,8 @@ void declare_sod_parameters(ParameterSchema& schema);
 template <int D>
 InitialConditions<D> make_sod(const Parameters& params, const EquationOfState& eos, double eta);
 
+// The particles make_sod builds (also the SR shock tube's), without building them.
+template <int D>
+double sod_particle_count(const Parameters& params);
+
 }  // namespace kilonova
