@@ -253,8 +253,17 @@ def _read_parameters(handle: h5py.File) -> Dict[str, str]:
     return {key: _as_text(value) for key, value in handle["Parameters"].attrs.items()}
 
 
+def _single(value: Any) -> Any:
+    """One number stored as a scalar or, as SWIFT writes it, an array of one."""
+    values = np.asarray(value).ravel()
+    if values.size != 1:
+        raise ValueError(f"expected one value, got {values.size}")
+    return values[0].item()
+
+
 def _read_units(handle: h5py.File, path: Path) -> SnapshotUnits:
-    """The /Units group; a missing group or factor means code units (1)."""
+    """The /Units group; a missing group or factor means code units (1). The
+    system's name is the header's UnitSystem (older files: /Units System)."""
     if "Units" not in handle:
         return SnapshotUnits()
     attrs = handle["Units"].attrs
@@ -267,7 +276,11 @@ def _read_units(handle: h5py.File, path: Path) -> SnapshotUnits:
         if not (np.isfinite(value) and value > 0):
             raise SnapshotError(f"{path}: /Units {attribute} = {value} is not a positive number")
         values[name] = value
-    system = _as_text(attrs["System"]) if "System" in attrs else SnapshotUnits.system
+    header = handle["Header"].attrs if "Header" in handle else {}
+    if "UnitSystem" in header:
+        system = _as_text(header["UnitSystem"])
+    else:
+        system = _as_text(attrs["System"]) if "System" in attrs else SnapshotUnits.system
     return SnapshotUnits(system=system, **values)
 
 
@@ -288,11 +301,11 @@ def _read_open_snapshot(handle: h5py.File, path: Path) -> Snapshot:
     }
     return Snapshot(
         path=path,
-        time=float(header_value("Time")),
-        dimension=int(header_value("Dimension")),
+        time=float(_single(header_value("Time"))),
+        dimension=int(_single(header_value("Dimension"))),
         box_size=box_lengths,
         kernel_name=_as_text(header_value("KernelName")),
-        kernel_support_radius=float(header_value("KernelSupportRadius")),
+        kernel_support_radius=float(_single(header_value("KernelSupportRadius"))),
         scheme=_as_text(header_value("Scheme")),
         code=_as_text(header_value("Code")),
         parameters=_read_parameters(handle),

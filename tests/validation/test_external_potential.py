@@ -28,9 +28,10 @@ ATMOSPHERE_1D = ("Problem:dimension=1", "ExternalPotential:acceleration=[-1.0]",
 
 def particles(path):
     with h5py.File(path, "r") as f:
-        dimension = int(f["Header"].attrs["Dimension"])
+        # One-element arrays, as SWIFT writes them (docs/snapshots.md).
+        dimension = int(f["Header"].attrs["Dimension"].item())
         data = {name: f["PartType0"][name][()] for name in f["PartType0"]}
-        data["time"] = float(f["Header"].attrs["Time"])
+        data["time"] = float(f["Header"].attrs["Time"].item())
     data["height"] = data["Coordinates"][:, dimension - 1]
     return data
 
