@@ -18,6 +18,7 @@
 #include "driver/checkpointing.hpp"
 #include "driver/diagnostics.hpp"
 #include "driver/force_pipeline.hpp"
+#include "driver/moving_layers.hpp"
 #include "driver/outflow.hpp"
 #include "driver/simulation_state.hpp"
 #include "driver/time_bins.hpp"
@@ -30,12 +31,13 @@ class BlockStepper {
  public:
   BlockStepper(SimulationState<D>& state, ForcePipeline<D, Kernel>& pipeline,
                Checkpointing<D, Kernel>& checkpointing, Diagnostics<D, Kernel>& diagnostics,
-               Outflow<D, Kernel>& outflow)
+               Outflow<D, Kernel>& outflow, MovingLayers<D, Kernel>& layers)
       : s_(state),
         pipeline_(pipeline),
         checkpointing_(checkpointing),
         diagnostics_(diagnostics),
-        outflow_(outflow) {}
+        outflow_(outflow),
+        layers_(layers) {}
 
   // From t to `target` (an output time, where every particle lands), output
   // `output_index`. False if stop_after_steps ended it. With `resume` (a
@@ -65,9 +67,10 @@ class BlockStepper {
       next = s_.comm().allreduce_min(next);
       drift(static_cast<double>(next - now) * tick);
       now = next;
+      const double before = s_.t;
       s_.t = now == ticks_per_interval ? target
                                        : interval_start + static_cast<double>(now) * tick;
-      active = update_forces_at(now, tick);
+      active = update_forces_at(now, tick, before);
       const auto kick = std::chrono::steady_clock::now();
       Tick shortest = ticks_per_interval;
       for (std::uint32_t a : active) {
@@ -224,7 +227,7 @@ class BlockStepper {
     const auto start = std::chrono::steady_clock::now();
 #pragma omp parallel for
     for (std::size_t a = 0; a < s_.p.size(); ++a)
-      if (s_.p.evolved(a)) s_.drift_particle(a, dt);
+      if (layers_.drifts(a)) s_.drift_particle(a, dt);
     s_.timers.integrate += seconds_since(start);
   }
 
@@ -258,12 +261,17 @@ class BlockStepper {
   // rebuild add up to the particle count.
   // A distributed run renews its decomposition and halo at every tick; where
   // one process refits, it keeps the slot order of the last sort.
-  std::vector<std::uint32_t> update_forces_at(Tick now, double tick) {
-    // Particles out through an open face leave before the forces are
-    // evaluated (counted as predicted to now); the tree is then sorted afresh.
-    // The drift is the only move, so no snapshot holds one.
-    if (outflow_.remove_leaving([&](std::size_t a) { return at_tick(a, now, tick, false); }))
-      s_.updates_since_sort = static_cast<double>(s_.real_total);
+  std::vector<std::uint32_t> update_forces_at(Tick now, double tick, double previous_time) {
+    // Moving frozen layers exchange particles with the gas (those that join
+    // it are active now); particles out through an open face leave before
+    // the forces are evaluated (counted as predicted to now). The tree is
+    // then sorted afresh. The drift is the only move, so no snapshot holds
+    // a particle outside the box.
+    bool changed = layers_.update(previous_time, s_.t);
+    for (std::size_t a = 0; changed && a < s_.p.size(); ++a)
+      if (s_.p.evolved(a) && s_.p.step_length[a] == 0) s_.p.step_begin[a] = now;
+    changed |= outflow_.remove_leaving([&](std::size_t a) { return at_tick(a, now, tick, false); }) > 0;
+    if (changed) s_.updates_since_sort = static_cast<double>(s_.real_total);
     std::vector<std::uint32_t> active;
     pipeline_.with_ghost_retries([&](double margin, bool first) {
       const bool refit = !s_.has_mirror_walls() && first &&
@@ -292,6 +300,7 @@ class BlockStepper {
   Checkpointing<D, Kernel>& checkpointing_;
   Diagnostics<D, Kernel>& diagnostics_;
   Outflow<D, Kernel>& outflow_;
+  MovingLayers<D, Kernel>& layers_;
   std::vector<int> new_bins_;
   LimiterBuffers limiter_buffers_;  // the limiter's per-slot state
 };

@@ -34,6 +34,9 @@ class Checkpointing {
                 std::string conserved_log_path)
       : s_(state), scheme_(scheme), conserved_log_path_(std::move(conserved_log_path)) {}
 
+  // Whether particles may enter or leave the run (open faces, moving layers).
+  void allow_particle_count_changes(bool allow) { particle_count_changes_ = allow; }
+
   // Where the run was restored from (empty for a fresh run) and its state.
   const std::string& restored_from() const { return restored_from_; }
   const RunState& restored_run() const { return restored_run_; }
@@ -48,10 +51,11 @@ class Checkpointing {
     const auto restored_count = s_.comm().allreduce_sum(std::uint64_t{restored.size()});
     const auto restored_evolved = s_.comm().allreduce_sum(std::uint64_t{restored.count_active()});
     const std::size_t outputs = s_.output.times.size();
-    // Particles may have left through open faces before the checkpoint.
-    const bool fewer_allowed = !open_faces<D>(s_.boundary).empty();
+    // Particles may have left through open faces, or entered and left with
+    // moving frozen layers, before the checkpoint.
+    const bool counts_change = particle_count_changes_;
     const auto mismatch = [&](std::uint64_t restored, std::uint64_t initial) {
-      return fewer_allowed ? restored > initial : restored != initial;
+      return !counts_change && restored != initial;
     };
     if (c.field_groups != s_.p.stored || mismatch(restored_count, s_.real_count()) ||
         mismatch(restored_evolved, s_.evolved_count) || c.run.next_output < 0 ||
@@ -168,6 +172,7 @@ class Checkpointing {
   std::chrono::steady_clock::time_point last_checkpoint_ = s_.constructed;
   std::string restored_from_;
   RunState restored_run_;
+  bool particle_count_changes_ = false;
 };
 
 }  // namespace kilonova

@@ -26,8 +26,8 @@ template <int D, class Kernel>
 class Diagnostics {
  public:
   Diagnostics(SimulationState<D>& state, const Scheme<D, Kernel>& scheme,
-              const AccelerationSources<D>& sources, std::vector<int> open_faces)
-      : s_(state), scheme_(scheme), sources_(sources), open_faces_(std::move(open_faces)) {}
+              const AccelerationSources<D>& sources, const std::vector<int>& outflow_faces)
+      : s_(state), scheme_(scheme), sources_(sources), open_faces_(outflow_faces) {}
 
   std::string conserved_log_path() const { return s_.output.directory + "/conserved.csv"; }
 
@@ -39,7 +39,8 @@ class Diagnostics {
       log_.open(conserved_log_path(), std::ios::trunc);
       log_ << "step,time,dt,mass,momentum_x,momentum_y,momentum_z,kinetic_energy,"
               "internal_energy,potential_energy,total_energy";
-      // What has left through each open face so far (boundary/outflow.hpp).
+      // What has left through each open face or moving frozen layer so far
+      // (boundary/outflow.hpp).
       for (const int face : open_faces_)
         for (const char* what :
              {"mass", "momentum_x", "momentum_y", "momentum_z", "energy"})
@@ -210,7 +211,7 @@ class Diagnostics {
   SimulationState<D>& s_;
   const Scheme<D, Kernel>& scheme_;
   const AccelerationSources<D>& sources_;
-  std::vector<int> open_faces_;
+  const std::vector<int>& open_faces_;  // faces with an outflow (driver/outflow.hpp)
   std::ofstream log_;
   ConservedQuantities last_logged_;
   // Where this process's step loop began (rates in timings.json count from it).

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "driver/force_pipeline.hpp"
+#include "driver/moving_layers.hpp"
 #include "driver/outflow.hpp"
 #include "driver/simulation_state.hpp"
 #include "driver/scheme.hpp"
@@ -20,8 +21,9 @@ template <int D, class Kernel>
 class GlobalStepper {
  public:
   GlobalStepper(SimulationState<D>& state, Scheme<D, Kernel>& scheme,
-                ForcePipeline<D, Kernel>& pipeline, Outflow<D, Kernel>& outflow)
-      : s_(state), scheme_(scheme), pipeline_(pipeline), outflow_(outflow) {}
+                ForcePipeline<D, Kernel>& pipeline, Outflow<D, Kernel>& outflow,
+                MovingLayers<D, Kernel>& layers)
+      : s_(state), scheme_(scheme), pipeline_(pipeline), outflow_(outflow), layers_(layers) {}
 
   struct Step {
     double dt;
@@ -62,6 +64,12 @@ class GlobalStepper {
     scheme_.kick(evolved, 0.5 * dt, s_.t);
 #pragma omp parallel for
     for (std::size_t k = 0; k < evolved.size(); ++k) s_.drift_particle(evolved[k], dt);
+    if (layers_.any()) {
+#pragma omp parallel for
+      for (std::size_t a = 0; a < s_.p.size(); ++a)
+        if (s_.p.frozen[a] && layers_.drifts(a)) s_.drift_particle(a, dt);
+      layers_.update(s_.t, s_.t + dt);
+    }
     // Particles out through an open face leave before the forces are
     // evaluated: every force the others feel afterwards has its reaction.
     outflow_.remove_leaving([&](std::size_t a) { return std::pair{s_.p.v[a], s_.p.u[a]}; });
@@ -79,6 +87,7 @@ class GlobalStepper {
   Scheme<D, Kernel>& scheme_;
   ForcePipeline<D, Kernel>& pipeline_;
   Outflow<D, Kernel>& outflow_;
+  MovingLayers<D, Kernel>& layers_;
 };
 
 }  // namespace kilonova

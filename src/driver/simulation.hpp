@@ -8,6 +8,7 @@
 //   driver/global_stepper.hpp        one global kick-drift-kick step
 //   driver/block_stepper.hpp         block time steps over an output interval
 //   driver/outflow.hpp               particles leaving through open faces
+//   driver/moving_layers.hpp         frozen layers that move: inflow and outflow
 //   driver/checkpointing.hpp         checkpoints and restarts
 //   driver/diagnostics.hpp           conserved.csv, status line, timings.json
 //   driver/snapshots.hpp             snapshots
@@ -45,10 +46,11 @@ class Simulation {
         sources_(make_acceleration_sources<D>(params)),
         pipeline_(s_, *scheme_, sources_),
         outflow_(s_, *scheme_, sources_),
-        global_(s_, *scheme_, pipeline_, outflow_),
+        layers_(s_, outflow_),
+        global_(s_, *scheme_, pipeline_, outflow_, layers_),
         diagnostics_(s_, *scheme_, sources_, outflow_.faces()),
         checkpointing_(s_, *scheme_, diagnostics_.conserved_log_path()),
-        block_(s_, pipeline_, checkpointing_, diagnostics_, outflow_) {
+        block_(s_, pipeline_, checkpointing_, diagnostics_, outflow_, layers_) {
     if (s_.time.block_steps && !scheme_->supports_block_steps())
       params.fail("TimeIntegration", "time_steps",
                   fmt::format("must be global with SPH:scheme = {}", scheme_->name()));
@@ -66,6 +68,8 @@ class Simulation {
         if (!(s_.p.x[a][i] >= 0.0 && s_.p.x[a][i] < s_.box.length[i]))
           throw std::logic_error("initial conditions put a particle outside the box");
     mark_frozen_layers(s_.p, s_.box, s_.boundary, Kernel::support);
+    layers_.capture_initial_layers();
+    checkpointing_.allow_particle_count_changes(layers_.any() || !outflow_.faces().empty());
     s_.evolved_count = s_.p.count_active();
     s_.real_total = s_.p.size();
     s_.t = s_.time.start_time;
@@ -157,6 +161,7 @@ class Simulation {
   AccelerationSources<D> sources_;
   ForcePipeline<D, Kernel> pipeline_;
   Outflow<D, Kernel> outflow_;
+  MovingLayers<D, Kernel> layers_;
   GlobalStepper<D, Kernel> global_;
   Diagnostics<D, Kernel> diagnostics_;
   Checkpointing<D, Kernel> checkpointing_;
