@@ -12,7 +12,10 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 #include "core/error.hpp"
@@ -101,105 +104,109 @@ std::vector<T> rows_of(const std::vector<T>& all, Slice s, std::size_t columns) 
   return {all.begin() + s.begin * columns, all.begin() + (s.begin + s.count) * columns};
 }
 
+// Rows s of every column.
+std::vector<FieldColumn> rows_of(const std::vector<FieldColumn>& all, Slice s) {
+  std::vector<FieldColumn> local = all;
+  for (FieldColumn& c : local)
+    std::visit([&](auto& values) { values = rows_of(values, s, c.width); }, c.values);
+  return local;
+}
+
+// The values of the column `name`.
+template <class T>
+const std::vector<T>& column_values(const std::vector<FieldColumn>& columns,
+                                    const std::string& name) {
+  const FieldColumn* c = find_column(columns, name);
+  if (!c) throw std::logic_error("no column " + name);
+  return c->as<T>();
+}
+
 // Values that differ in every row and field (a misplaced row shows).
 double value(std::size_t row, int field) {
   return 0.001 * static_cast<double>(row) + field + 1.0 / (3.0 + field);
+}
+
+// n real particles (no ghost bookkeeping) of a D-dimensional store of
+// `groups`, a different value in every field and row: doubles from value(),
+// integers from the row and field, flags alternating.
+template <int D>
+Particles<D> filled_particles(std::size_t n, unsigned groups) {
+  Particles<D> p;
+  p.store_groups(groups);
+  p.resize(n);
+  int field = 0;
+  p.for_each_field([&](auto& values, const FieldInfo& info) {
+    using Value = std::decay_t<decltype(values[0])>;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (info.in(field_group::rebuilt)) {
+        values[i] = Value{};
+      } else if constexpr (std::is_same_v<Value, Vec<D>>) {
+        for (int k = 0; k < D; ++k) values[i][k] = value(i, field + k);
+      } else if constexpr (std::is_floating_point_v<Value>) {
+        values[i] = static_cast<Value>(value(i, field));
+      } else if constexpr (sizeof(Value) == 1) {
+        values[i] = static_cast<Value>((i + static_cast<std::size_t>(field)) % 3 == 0);
+      } else {
+        values[i] = static_cast<Value>((std::uint64_t{1} << 63) + 1000 * field + 7 * i);
+      }
+    }
+    field += static_cast<int>(info.width(D));
+  });
+  return p;
 }
 
 SnapshotData full_snapshot(std::size_t n) {
   SnapshotData s;
   s.dimension = 3, s.time = 0.375, s.box_lengths = {1.0, 2.0, 0.5};
   s.periodic = {true, false, true};
-  s.kernel_name = "wendland_c4", s.kernel_support = 2.0, s.scheme = "relativistic";
+  s.kernel_name = "wendland_c4", s.kernel_support = 2.0, s.scheme = "special_relativistic";
   s.units = Units::user(1e5, 2e33, 3.0);
   s.parameters = {{"Problem:type", "sedov"}, {"SPH:kernel", "wendland_c4"}};
-  for (std::size_t i = 0; i < n; ++i) {
-    for (int k = 0; k < 3; ++k) {
-      s.coordinates.push_back(value(i, k));
-      s.velocities.push_back(-value(i, 3 + k));
-    }
-    s.masses.push_back(value(i, 6)), s.density.push_back(value(i, 7));
-    s.internal_energy.push_back(value(i, 8)), s.pressure.push_back(value(i, 9));
-    s.smoothing_length.push_back(value(i, 10)), s.sound_speed.push_back(value(i, 11));
-    s.ids.push_back(1000 + 7 * i), s.frozen.push_back(i % 4 == 1);
-  }
-  SchemeField lorentz{"LorentzFactor", "Lorentz factors", 1, {0, 0, 0}, {}};
-  SchemeField momentum{"Momentum", "Momenta per unit mass", 3, {0, 1, -1}, {}};
-  for (std::size_t i = 0; i < n; ++i) {
-    lorentz.values.push_back(1.0 + value(i, 12));
-    for (int k = 0; k < 3; ++k) momentum.values.push_back(value(i, 13 + k));
-  }
-  s.scheme_fields = {lorentz, momentum};
+  // The table's snapshot columns of a relativistic store (LorentzFactor,
+  // CanonicalMomentum among them), and one made by hand.
+  s.fields = field_columns(filled_particles<3>(n, field_group::relativistic),
+                           field_group::snapshot, 3);
+  FieldColumn momentum{"Momentum", "Momenta per unit mass", {0, 1, -1}, 3,
+                       std::vector<double>{}};
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) momentum.as<double>().push_back(value(i, 100 + k));
+  s.fields.push_back(momentum);
   return s;
 }
 
 SnapshotData local_snapshot(const SnapshotData& all, Slice s) {
   SnapshotData local = all;
-  local.coordinates = rows_of(all.coordinates, s, 3),
-  local.velocities = rows_of(all.velocities, s, 3);
-  local.masses = rows_of(all.masses, s, 1), local.density = rows_of(all.density, s, 1);
-  local.internal_energy = rows_of(all.internal_energy, s, 1);
-  local.pressure = rows_of(all.pressure, s, 1);
-  local.smoothing_length = rows_of(all.smoothing_length, s, 1);
-  local.sound_speed = rows_of(all.sound_speed, s, 1);
-  local.ids = rows_of(all.ids, s, 1), local.frozen = rows_of(all.frozen, s, 1);
-  for (SchemeField& f : local.scheme_fields) f.values = rows_of(f.values, s, f.columns);
+  local.fields = rows_of(all.fields, s);
   return local;
 }
 
-Checkpoint full_checkpoint(std::size_t n) {
+Checkpoint full_checkpoint(std::size_t n, unsigned groups = field_group::newtonian) {
   Checkpoint c;
   c.code_version = "0.1.0", c.code_commit = "abc123";
   c.dimension = 2, c.kernel_name = "M4", c.time_steps = "block";
+  c.scheme = (groups & field_group::relativistic) ? "special_relativistic" : "newtonian";
+  c.field_groups = groups;
   c.parameters = {{"Output:times", "[0.05, 0.1]"}, {"Problem:type", "sod"}};  // in name order
   c.run.time = 0.125, c.run.step = 77, c.run.snapshot_count = 2, c.run.next_output = 1;
-  c.run.initial_conserved = {1, 2, 3, 4, 5, 6, 7};
+  c.run.initial_conserved = {1, 2, 3, 4, 5, 6, 7, 8};
   c.run.block_tick = (std::uint64_t{1} << 62) + 5;
-  CheckpointParticles& p = c.particles;
-  p.dimension = 2;
-  for (std::size_t i = 0; i < n; ++i) {
-    for (int k = 0; k < 2; ++k) {
-      p.x.push_back(value(i, k)), p.v.push_back(value(i, 2 + k)), p.a.push_back(value(i, 4 + k));
-    }
-    int field = 6;
-    for (auto* f : {&p.m, &p.rho, &p.u, &p.du, &p.P, &p.cs, &p.h, &p.omega, &p.vsig, &p.divv})
-      f->push_back(value(i, field++));
-    p.id.push_back(5 * i + 1), p.step_begin.push_back(3 * i), p.step_length.push_back(i + 9);
-    p.frozen.push_back(i % 3 == 0), p.bin.push_back(static_cast<std::uint8_t>(i % 17));
-    c.tree_keys.push_back((std::uint64_t{1} << 63) + 11 * i);
-  }
+  c.particles = checkpoint_particles(filled_particles<2>(n, groups));
   return c;
-}
-
-CheckpointParticles particle_rows(const CheckpointParticles& all, Slice s) {
-  CheckpointParticles p = all;
-  const std::size_t d = static_cast<std::size_t>(all.dimension);
-  p.x = rows_of(all.x, s, d), p.v = rows_of(all.v, s, d), p.a = rows_of(all.a, s, d);
-  for (auto field : {&CheckpointParticles::m, &CheckpointParticles::rho, &CheckpointParticles::u,
-                     &CheckpointParticles::du, &CheckpointParticles::P, &CheckpointParticles::cs,
-                     &CheckpointParticles::h, &CheckpointParticles::omega,
-                     &CheckpointParticles::vsig, &CheckpointParticles::divv})
-    p.*field = rows_of(all.*field, s, 1);
-  for (auto field : {&CheckpointParticles::id, &CheckpointParticles::step_begin,
-                     &CheckpointParticles::step_length})
-    p.*field = rows_of(all.*field, s, 1);
-  p.frozen = rows_of(all.frozen, s, 1), p.bin = rows_of(all.bin, s, 1);
-  return p;
 }
 
 Checkpoint local_checkpoint(const Checkpoint& all, Slice s) {
   Checkpoint local = all;
-  local.particles = particle_rows(all.particles, s);
-  if (!all.tree_keys.empty()) local.tree_keys = rows_of(all.tree_keys, s, 1);
+  local.particles = rows_of(all.particles, s);
   return local;
 }
 
-bool same_particles(const CheckpointParticles& a, const CheckpointParticles& b) {
-  return a.dimension == b.dimension && a.x == b.x && a.v == b.v && a.a == b.a && a.m == b.m &&
-         a.rho == b.rho && a.u == b.u && a.du == b.du && a.P == b.P && a.cs == b.cs && a.h == b.h &&
-         a.omega == b.omega && a.vsig == b.vsig && a.divv == b.divv && a.id == b.id &&
-         a.step_begin == b.step_begin && a.step_length == b.step_length && a.frozen == b.frozen &&
-         a.bin == b.bin;
+// The same columns: names, widths, types and values.
+bool same_particles(const std::vector<FieldColumn>& a, const std::vector<FieldColumn>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (a[k].name != b[k].name || a[k].width != b[k].width || a[k].values != b[k].values)
+      return false;
+  return true;
 }
 
 // Every rank compares the parallel file with the serial one (and none is empty).
@@ -250,32 +257,53 @@ TEST(MpiParallelIo, CheckpointEqualsTheSerialWriteAndReadsBackInEvenShares) {
     const Checkpoint mine = read_checkpoint(path, comm);
     const std::size_t k = comm.size(), r = comm.rank();
     const Slice share{r * n / k, (r + 1) * n / k - r * n / k};
-    EXPECT_TRUE(same_particles(mine.particles, particle_rows(all.particles, share)));
-    EXPECT_EQ(mine.tree_keys, rows_of(all.tree_keys, share, 1));
+    EXPECT_TRUE(same_particles(mine.particles, rows_of(all.particles, share)));
+    EXPECT_EQ(column_values<std::uint64_t>(mine.particles, "TreeKey"),
+              rows_of(column_values<std::uint64_t>(all.particles, "TreeKey"), share, 1));
     EXPECT_EQ(mine.parameters, all.parameters);
     EXPECT_EQ(mine.run.step, all.run.step);
     EXPECT_EQ(mine.run.block_tick, all.run.block_tick);
     EXPECT_EQ(mine.time_steps, "block");
     // The shares, concatenated in rank order, are the whole file.
-    EXPECT_EQ(kilonova::testing::allgather_records(mine.particles.id, comm), all.particles.id);
-    EXPECT_EQ(kilonova::testing::allgather_records(mine.particles.x, comm), all.particles.x);
-    EXPECT_EQ(kilonova::testing::allgather_records(mine.tree_keys, comm), all.tree_keys);
+    for (const char* name : {"ParticleIDs", "TreeKey"})
+      EXPECT_EQ(kilonova::testing::allgather_records(
+                    column_values<std::uint64_t>(mine.particles, name), comm),
+                column_values<std::uint64_t>(all.particles, name))
+          << name;
+    EXPECT_EQ(kilonova::testing::allgather_records(
+                  column_values<double>(mine.particles, "Coordinates"), comm),
+              column_values<double>(all.particles, "Coordinates"));
     EXPECT_TRUE(same_particles(read_checkpoint(path).particles, all.particles));
   }
 }
 
-TEST(MpiParallelIo, CheckpointWithoutTreeKeysHasNone) {
+// A relativistic store's checkpoint: its relativistic columns and the tree
+// keys are in the file (no /TreeKeys dataset of their own), the same as the
+// serial write, and come back in even shares.
+TEST(MpiParallelIo, RelativisticCheckpointHasItsColumnsAndTheTreeKeys) {
   const Communicator comm;
   const SharedTempDir dir(comm);
-  Checkpoint all = full_checkpoint(9);
-  all.tree_keys.clear();
-  Checkpoint local = local_checkpoint(all, my_slice(9, comm));
+  const std::size_t n = 9;
+  const Checkpoint all = full_checkpoint(n, field_group::relativistic);
+  const Checkpoint local = local_checkpoint(all, my_slice(n, comm));
   on_rank_zero(comm, [&] { write_checkpoint(dir.path("serial.hdf5"), all); });
   write_checkpoint(dir.path("parallel.hdf5"), local, comm);
   comm.barrier();
   expect_same_file(dir.path("parallel.hdf5"), dir.path("serial.hdf5"));
-  EXPECT_FALSE(dump_hdf5(dir.path("parallel.hdf5")).count("/TreeKeys"));
-  EXPECT_TRUE(read_checkpoint(dir.path("parallel.hdf5"), comm).tree_keys.empty());
+  const auto dump = dump_hdf5(dir.path("parallel.hdf5"));
+  EXPECT_FALSE(dump.count("/TreeKeys"));
+  for (const char* name : {"TreeKey", "ComputingFrameDensity", "LorentzFactor",
+                           "CanonicalMomentum", "CanonicalEnergy", "CanonicalEnergyDissipation",
+                           "CanonicalEnergyThermalRate", "Enthalpy"})
+    EXPECT_TRUE(dump.count(std::string("/Particles/") + name)) << name;
+  EXPECT_EQ(dump.at("/Particles/CanonicalMomentum").dims, (std::vector<hsize_t>{n, 2}));
+  const Checkpoint mine = read_checkpoint(dir.path("parallel.hdf5"), comm);
+  EXPECT_EQ(mine.scheme, "special_relativistic");
+  EXPECT_EQ(mine.field_groups, field_group::relativistic);
+  const std::size_t k = comm.size(), r = comm.rank();
+  EXPECT_TRUE(same_particles(mine.particles,
+                             rows_of(all.particles, Slice{r * n / k, (r + 1) * n / k - r * n / k})));
+  EXPECT_TRUE(same_particles(read_checkpoint(dir.path("parallel.hdf5")).particles, all.particles));
 }
 
 TEST(MpiParallelIo, BadRowsOnOneRankFailEveryRankAndLeaveNoFile) {
@@ -283,7 +311,8 @@ TEST(MpiParallelIo, BadRowsOnOneRankFailEveryRankAndLeaveNoFile) {
   const SharedTempDir dir(comm);
   const std::size_t n = 23;
   SnapshotData local = local_snapshot(full_snapshot(n), my_slice(n, comm));
-  if (comm.rank() == comm.size() - 1) local.scheme_fields[1].values.push_back(1.0);
+  if (comm.rank() == comm.size() - 1)
+    find_column(local.fields, "Momentum")->as<double>().push_back(1.0);
   EXPECT_THROW(write_snapshot(dir.path("snapshot.hdf5"), local, comm), std::exception);
 
   // A checkpoint that is there stays as it was.
@@ -291,7 +320,8 @@ TEST(MpiParallelIo, BadRowsOnOneRankFailEveryRankAndLeaveNoFile) {
   const Checkpoint all = full_checkpoint(n);
   write_checkpoint(path, local_checkpoint(all, my_slice(n, comm)), comm);
   Checkpoint bad = local_checkpoint(full_checkpoint(n + 4), my_slice(n + 4, comm));
-  if (comm.rank() == comm.size() - 1) bad.tree_keys.pop_back();
+  if (comm.rank() == comm.size() - 1)
+    find_column(bad.particles, "TreeKey")->as<std::uint64_t>().pop_back();
   EXPECT_THROW(write_checkpoint(path, bad, comm), std::exception);
   comm.barrier();
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"checkpoint.hdf5"});

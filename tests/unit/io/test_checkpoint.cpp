@@ -1,7 +1,10 @@
-// Checkpoints: every field of the real particles and of the run state comes
-// back bit for bit, ghosts are left out, a write never leaves a partial file
-// under the final name, bad files and mismatching parameter files are
-// InputErrors, and the conserved-quantity log is cut back to the checkpoint.
+// Checkpoints: every field of the real particles (the field table's
+// checkpoint columns of the store, the tree keys and a relativistic store's
+// fields among them) and of the run state comes back bit for bit, ghosts are
+// left out, columns that are not the scheme's are refused, a write never
+// leaves a partial file under the final name, bad files and mismatching
+// parameter files are InputErrors, and the conserved-quantity log is cut back
+// to the checkpoint.
 #include "io/checkpoint.hpp"
 
 #include <gtest/gtest.h>
@@ -9,16 +12,21 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <random>
+#include <map>
+#include <set>
 #include <string>
+#include <variant>
+#include <vector>
 
 #include "app/configuration.hpp"
 #include "core/error.hpp"
 #include "core/params.hpp"
 #include "io/hdf5_file.hpp"
 
+#include "../field_bits.hpp"
 #include "../temp_dir.hpp"
 #include "../test_helpers.hpp"
+#include "hdf5_dump.hpp"
 
 namespace kilonova {
 namespace {
@@ -27,22 +35,14 @@ namespace fs = std::filesystem;
 using kilonova::testing::input_error;
 using kilonova::testing::TempDir;
 
-// Random values in every field (so that a swapped or dropped field shows),
-// with a mirror ghost in every third slot.
-Particles<2> random_particles(std::size_t n) {
-  std::mt19937_64 random(7);
-  std::uniform_real_distribution<double> real(-3.0, 3.0);
+// Random bits in every field of a store of `groups` (so that a swapped or
+// dropped field shows), with a mirror ghost in every third slot.
+Particles<2> random_particles(std::size_t n, unsigned groups = field_group::newtonian) {
   Particles<2> p;
+  p.store_groups(groups);
   p.resize(n);
+  kilonova::testing::fill_random_bits(p, 7);
   for (std::size_t s = 0; s < n; ++s) {
-    for (int i = 0; i < 2; ++i) p.x[s][i] = real(random), p.v[s][i] = real(random);
-    for (int i = 0; i < 2; ++i) p.a[s][i] = real(random);
-    for (auto* field : {&p.m, &p.rho, &p.u, &p.du, &p.P, &p.cs, &p.h, &p.omega, &p.vsig, &p.divv})
-      (*field)[s] = real(random);
-    p.id[s] = random();
-    p.frozen[s] = s % 5 == 0;
-    p.bin[s] = static_cast<std::uint8_t>(random() % 30);
-    p.step_begin[s] = random(), p.step_length[s] = random();
     p.ghost_flip[s] = s % 3 == 2 ? 1 : 0;
     p.ghost_source[s] = static_cast<std::uint32_t>(s % 3 == 2 ? s - 1 : 0);
   }
@@ -58,11 +58,13 @@ Checkpoint sample_checkpoint(const Particles<2>& p) {
   Checkpoint c;
   c.code_version = "0.1.0", c.code_commit = "abc123-dirty";
   c.dimension = 2, c.kernel_name = "wendland_c4";
+  c.scheme = (p.stored & field_group::relativistic) ? "special_relativistic" : "newtonian";
+  c.field_groups = p.stored;
   c.parameters = {{"Problem:type", "sod"}, {"Output:times", "[0.05, 0.1]"}};
   c.particles = checkpoint_particles(p);
   RunState& r = c.run;
   r.time = 0.1234567890123, r.step = 4321, r.snapshot_count = 3, r.next_output = 2;
-  r.initial_conserved = {1.0, -1e-17, 2e-300, 0.0, 5.5, 1.0 / 3.0, 2.0 / 7.0};
+  r.initial_conserved = {1.0, -1e-17, 2e-300, 0.0, 5.5, 1.0 / 3.0, 2.0 / 7.0, -4.25};
   r.particle_updates = 1e9 + 1, r.h_iterations = 12345.5;
   r.woken_by_limiter = 99, r.last_force_count = 1000, r.updates_since_sort = 3.5;
   r.outgrown_neighbour_lists = 7.0;
@@ -71,37 +73,94 @@ Checkpoint sample_checkpoint(const Particles<2>& p) {
   return c;
 }
 
-TEST(Checkpoint, RoundTripKeepsEveryFieldOfTheRealParticlesBitForBit) {
-  TempDir dir;
-  const Particles<2> p = random_particles(30);
-  const std::string path = dir.path("checkpoint.hdf5");
+FieldColumn& column(Checkpoint& c, const std::string& name) {
+  FieldColumn* found = find_column(c.particles, name);
+  if (!found) throw std::logic_error("no column " + name);
+  return *found;
+}
+
+// Writes p's checkpoint and reads its particles back; every field of the
+// store that is not rebuilt comes back bit for bit for every real particle,
+// the ghosts are left out, and the names of the fields compared are returned.
+std::set<std::string> expect_round_trip(const Particles<2>& p, const std::string& path) {
   write_checkpoint(path, sample_checkpoint(p));
   EXPECT_FALSE(fs::exists(path + ".tmp"));
-
   const Checkpoint c = read_checkpoint(path);
-  const Particles<2> q = restored_particles<2>(c.particles);
-  ASSERT_EQ(q.size(), 20u);  // the 10 ghosts are not stored
+  EXPECT_EQ(c.field_groups, p.stored);
+  const Particles<2> q = restored_particles<2>(c);
+  EXPECT_EQ(q.stored, p.stored);
+  EXPECT_EQ(q.size(), p.size() - p.size() / 3);  // the ghosts are not stored
+  std::set<std::string> compared;
   std::size_t k = 0;
-  for (std::size_t s = 0; s < p.size(); ++s) {
+  for (std::size_t s = 0; s < p.size() && k < q.size(); ++s) {
     if (p.is_ghost(s)) continue;
     SCOPED_TRACE(s);
-    for (int i = 0; i < 2; ++i) {
-      EXPECT_TRUE(same_bits(q.x[k][i], p.x[s][i]));
-      EXPECT_TRUE(same_bits(q.v[k][i], p.v[s][i]));
-      EXPECT_TRUE(same_bits(q.a[k][i], p.a[s][i]));
+    const auto want = kilonova::testing::slot_fields(p, s);
+    const auto have = kilonova::testing::slot_fields(q, k);
+    EXPECT_EQ(have.size(), want.size());
+    for (std::size_t f = 0; f < want.size() && f < have.size(); ++f) {
+      if (want[f].info->in(field_group::rebuilt)) continue;
+      EXPECT_EQ(have[f].bytes, want[f].bytes) << want[f].name();
+      compared.insert(std::string(want[f].name()));
     }
-    for (auto field : {&Particles<2>::m, &Particles<2>::rho, &Particles<2>::u, &Particles<2>::du,
-                       &Particles<2>::P, &Particles<2>::cs, &Particles<2>::h, &Particles<2>::omega,
-                       &Particles<2>::vsig, &Particles<2>::divv})
-      EXPECT_TRUE(same_bits((q.*field)[k], (p.*field)[s]));
-    EXPECT_EQ(q.id[k], p.id[s]);
-    EXPECT_EQ(q.frozen[k], p.frozen[s]);
-    EXPECT_EQ(q.bin[k], p.bin[s]);
-    EXPECT_EQ(q.step_begin[k], p.step_begin[s]);
-    EXPECT_EQ(q.step_length[k], p.step_length[s]);
     EXPECT_EQ(q.ghost_flip[k], 0);
     ++k;
   }
+  return compared;
+}
+
+TEST(Checkpoint, RoundTripKeepsEveryFieldOfTheRealParticlesBitForBit) {
+  TempDir dir;
+  const std::set<std::string> compared =
+      expect_round_trip(random_particles(30), dir.path("checkpoint.hdf5"));
+  for (const char* name : {"Coordinates", "Velocities", "Accelerations", "Masses", "Density",
+                           "InternalEnergy", "InternalEnergyRate", "Pressure", "SoundSpeed",
+                           "SmoothingLength", "GradHFactor", "SignalVelocity",
+                           "VelocityDivergence", "PressureTerm", "ParticleIDs", "Frozen",
+                           "TimeBin", "StepBegin", "StepLength", "TreeKey", "Cost"})
+    EXPECT_TRUE(compared.count(name)) << name;
+  EXPECT_FALSE(compared.count("LorentzFactor"));  // not a Newtonian store's
+}
+
+TEST(Checkpoint, RoundTripOfARelativisticStoreKeepsItsRelativisticFields) {
+  TempDir dir;
+  const std::set<std::string> compared = expect_round_trip(
+      random_particles(30, field_group::relativistic), dir.path("checkpoint.hdf5"));
+  for (const char* name :
+       {"ComputingFrameDensity", "LorentzFactor", "CanonicalMomentum", "CanonicalEnergy",
+        "CanonicalEnergyDissipation", "CanonicalEnergyThermalRate", "Enthalpy", "Coordinates",
+        "PressureTerm", "TreeKey"})
+    EXPECT_TRUE(compared.count(name)) << name;
+}
+
+TEST(Checkpoint, RelativisticCheckpointHasItsRelativisticColumns) {
+  TempDir dir;
+  write_checkpoint(dir.path("sr.hdf5"),
+                   sample_checkpoint(random_particles(6, field_group::relativistic)));
+  write_checkpoint(dir.path("newtonian.hdf5"), sample_checkpoint(random_particles(6)));
+  const auto sr = kilonova::testing::dump_hdf5(dir.path("sr.hdf5"));
+  const auto newtonian = kilonova::testing::dump_hdf5(dir.path("newtonian.hdf5"));
+  ASSERT_FALSE(sr.empty());
+  ASSERT_FALSE(newtonian.empty());
+  for (std::size_t k = 0; k < particle_field_count; ++k) {
+    const FieldInfo& field = particle_field(k);
+    const std::string dataset = "/Particles/" + std::string(field.name);
+    SCOPED_TRACE(dataset);
+    const bool sr_column = field.in(field_group::checkpoint) && field.in(field_group::relativistic);
+    const bool newtonian_column =
+        field.in(field_group::checkpoint) && field.in(field_group::newtonian);
+    EXPECT_EQ(sr.count(dataset), sr_column ? 1u : 0u);
+    EXPECT_EQ(newtonian.count(dataset), newtonian_column ? 1u : 0u);
+    if (sr_column) {
+      EXPECT_EQ(sr.at(dataset).dims, field.shape == FieldShape::vector
+                                         ? (std::vector<hsize_t>{4, 2})
+                                         : (std::vector<hsize_t>{4}));
+    }
+  }
+  EXPECT_TRUE(sr.count("/Particles/CanonicalMomentum"));
+  EXPECT_FALSE(newtonian.count("/Particles/LorentzFactor"));
+  EXPECT_EQ(read_checkpoint(dir.path("sr.hdf5")).scheme, "special_relativistic");
+  EXPECT_EQ(read_checkpoint(dir.path("newtonian.hdf5")).scheme, "newtonian");
 }
 
 TEST(Checkpoint, RoundTripKeepsTheRunStateAndHeader) {
@@ -114,11 +173,14 @@ TEST(Checkpoint, RoundTripKeepsTheRunStateAndHeader) {
   EXPECT_EQ(c.dimension, 2);
   EXPECT_EQ(c.kernel_name, "wendland_c4");
   EXPECT_EQ(c.time_steps, "global");
+  EXPECT_EQ(c.scheme, "newtonian");
+  EXPECT_EQ(c.field_groups, field_group::newtonian);
   const RunState &r = c.run, &w = written.run;
   EXPECT_TRUE(same_bits(r.time, w.time));
   EXPECT_EQ(r.step, w.step);
   EXPECT_EQ(r.snapshot_count, w.snapshot_count);
   EXPECT_EQ(r.next_output, w.next_output);
+  ASSERT_EQ(w.initial_conserved.size(), 8u);  // the 8th: the potential energy
   for (std::size_t i = 0; i < w.initial_conserved.size(); ++i)
     EXPECT_TRUE(same_bits(r.initial_conserved[i], w.initial_conserved[i])) << i;
   EXPECT_TRUE(same_bits(r.particle_updates, w.particle_updates));
@@ -131,30 +193,49 @@ TEST(Checkpoint, RoundTripKeepsTheRunStateAndHeader) {
   EXPECT_EQ(r.conserved_log_bytes, w.conserved_log_bytes);
   EXPECT_TRUE(same_bits(r.block_interval_start, w.block_interval_start));
   EXPECT_EQ(r.block_tick, w.block_tick);
-  EXPECT_TRUE(c.tree_keys.empty());
   const std::map<std::string, std::string> parameters(c.parameters.begin(), c.parameters.end());
   EXPECT_EQ(parameters.size(), 2u);
   EXPECT_EQ(parameters.at("Problem:type"), "sod");
   EXPECT_EQ(parameters.at("Output:times"), "[0.05, 0.1]");
 }
 
-TEST(Checkpoint, TreeKeysComeBackWhenStored) {
+// The tree keys are a field of the table like any other: always in the
+// checkpoint (no separate /TreeKeys dataset), and back in sort_key on restore.
+TEST(Checkpoint, TreeKeyColumnComesBack) {
   TempDir dir;
-  Checkpoint written = sample_checkpoint(random_particles(3));  // 2 real particles
-  written.tree_keys = {std::uint64_t{1} << 63, 12345};
-  write_checkpoint(dir.path("c.hdf5"), written);
-  EXPECT_EQ(read_checkpoint(dir.path("c.hdf5")).tree_keys, written.tree_keys);
+  Particles<2> p = random_particles(3);  // 2 real particles
+  p.sort_key[0] = std::uint64_t{1} << 63, p.sort_key[1] = 12345;
+  write_checkpoint(dir.path("c.hdf5"), sample_checkpoint(p));
+  const Checkpoint c = read_checkpoint(dir.path("c.hdf5"));
+  const FieldColumn* keys = find_column(c.particles, "TreeKey");
+  ASSERT_NE(keys, nullptr);
+  EXPECT_EQ(keys->as<std::uint64_t>(), (std::vector<std::uint64_t>{std::uint64_t{1} << 63, 12345}));
+  EXPECT_EQ(restored_particles<2>(c).sort_key, keys->as<std::uint64_t>());
+  const auto dump = kilonova::testing::dump_hdf5(dir.path("c.hdf5"));
+  EXPECT_TRUE(dump.count("/Particles/TreeKey"));
+  EXPECT_FALSE(dump.count("/TreeKeys"));
 }
 
 TEST(Checkpoint, ArraysOfTheWrongLengthAreRefusedBeforeAFileIsCreated) {
   TempDir dir;
   const std::string path = dir.path("c.hdf5");
   Checkpoint keys = sample_checkpoint(random_particles(3));  // 2 real particles
-  keys.tree_keys = {1};
+  column(keys, "TreeKey").as<std::uint64_t>().pop_back();
   EXPECT_THROW(write_checkpoint(path, keys), std::logic_error);
   Checkpoint positions = sample_checkpoint(random_particles(3));
-  positions.particles.x.pop_back();
+  column(positions, "Coordinates").as<double>().pop_back();
   EXPECT_THROW(write_checkpoint(path, positions), std::logic_error);
+  // Columns that are not exactly the scheme's: one missing, one of the wrong
+  // type, those of another scheme.
+  Checkpoint missing = sample_checkpoint(random_particles(3));
+  missing.particles.erase(missing.particles.begin() + 1);
+  EXPECT_THROW(write_checkpoint(path, missing), std::logic_error);
+  Checkpoint wrong_type = sample_checkpoint(random_particles(3));
+  column(wrong_type, "Masses").values = std::vector<float>(2, 1.0f);
+  EXPECT_THROW(write_checkpoint(path, wrong_type), std::logic_error);
+  Checkpoint other_scheme = sample_checkpoint(random_particles(3));
+  other_scheme.field_groups = field_group::relativistic;
+  EXPECT_THROW(write_checkpoint(path, other_scheme), std::logic_error);
   EXPECT_FALSE(fs::exists(path));
   EXPECT_FALSE(fs::exists(path + ".tmp"));
 }
@@ -162,12 +243,26 @@ TEST(Checkpoint, ArraysOfTheWrongLengthAreRefusedBeforeAFileIsCreated) {
 TEST(Checkpoint, OneRankReadsTheWholeFile) {
   TempDir dir;
   Checkpoint written = sample_checkpoint(random_particles(12));
-  written.tree_keys.assign(written.particles.size(), 5);
+  auto& keys = column(written, "TreeKey").as<std::uint64_t>();
+  keys.assign(keys.size(), 5);
   write_checkpoint(dir.path("c.hdf5"), written, Communicator::single());
-  const Checkpoint c = read_checkpoint(dir.path("c.hdf5"), Communicator::single());
-  EXPECT_EQ(c.particles.x, written.particles.x);
-  EXPECT_EQ(c.particles.id, written.particles.id);
-  EXPECT_EQ(c.tree_keys, written.tree_keys);
+  Checkpoint c = read_checkpoint(dir.path("c.hdf5"), Communicator::single());
+  // Raw bits: random doubles may be NaNs.
+  for (const char* name : {"Coordinates", "ParticleIDs", "TreeKey"}) {
+    SCOPED_TRACE(name);
+    const FieldColumn &have = column(c, name), &want = column(written, name);
+    ASSERT_EQ(have.values.index(), want.values.index());
+    ASSERT_EQ(have.value_count(), want.value_count());
+    std::visit(
+        [&](const auto& values) {
+          using Values = std::decay_t<decltype(values)>;
+          EXPECT_EQ(std::memcmp(values.data(), std::get<Values>(want.values).data(),
+                                values.size() * sizeof(values[0])),
+                    0);
+        },
+        have.values);
+  }
+  EXPECT_EQ(column(c, "TreeKey").as<std::uint64_t>(), std::vector<std::uint64_t>(8, 5));
   EXPECT_EQ(c.parameters, read_checkpoint(dir.path("c.hdf5")).parameters);
 }
 
@@ -183,7 +278,7 @@ TEST(Checkpoint, FailedWriteKeepsThePreviousCheckpoint) {
     EXPECT_THROW(write_checkpoint(path, bad), std::runtime_error);
   }
   EXPECT_FALSE(fs::exists(path + ".tmp"));
-  EXPECT_EQ(read_checkpoint(path).particles.size(), 4u);
+  EXPECT_EQ(read_checkpoint(path).particle_count(), 4u);
 }
 
 TEST(Checkpoint, MissingOrCorruptFilesAreInputErrorsNamingTheFile) {

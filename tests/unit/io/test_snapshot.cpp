@@ -1,7 +1,8 @@
 // Snapshots written by one process: the header counts every particle, each
-// /PartType0 dataset has one row per particle, arrays of the wrong length are
-// refused before a file is created, and the one-rank collective write is the
-// serial one. Row blocks: even shares cover every row once, in order.
+// /PartType0 dataset (the field table's snapshot columns of the store) has one
+// row per particle, arrays of the wrong length are refused before a file is
+// created, and the one-rank collective write is the serial one. Row blocks:
+// even shares cover every row once, in order.
 #include "io/snapshot.hpp"
 
 #include <gtest/gtest.h>
@@ -23,22 +24,30 @@ namespace fs = std::filesystem;
 using kilonova::testing::dump_hdf5;
 using kilonova::testing::TempDir;
 
+// n particles of a special-relativistic 2D store: the table's snapshot
+// columns, LorentzFactor among them.
 SnapshotData small_snapshot(std::size_t n) {
-  SnapshotData s;
-  s.dimension = 2, s.time = 0.5, s.kernel_name = "M4";
-  s.parameters = {{"Problem:type", "sod"}};
+  Particles<2> p;
+  p.store_groups(field_group::relativistic);
+  p.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    for (int k = 0; k < 3; ++k) {
-      s.coordinates.push_back(k < 2 ? 0.1 * i + k : 0.0);
-      s.velocities.push_back(k < 2 ? -0.2 * i : 0.0);
-    }
-    s.masses.push_back(1.0 + i), s.density.push_back(2.0 + i), s.internal_energy.push_back(3.0);
-    s.pressure.push_back(4.0), s.smoothing_length.push_back(0.05), s.sound_speed.push_back(1.5);
-    s.ids.push_back(100 + i), s.frozen.push_back(i == 0);
+    p.x[i] = Vec<2>{{0.1 * i, 0.1 * i + 1}}, p.v[i] = Vec<2>{{-0.2 * i, -0.2 * i}};
+    p.m[i] = 1.0 + i, p.rho[i] = 2.0 + i, p.u[i] = 3.0;
+    p.P[i] = 4.0, p.h[i] = 0.05, p.cs[i] = 1.5;
+    p.id[i] = 100 + i, p.frozen[i] = i == 0;
+    p.lorentz[i] = 1.25;
   }
-  s.scheme_fields = {{"LorentzFactor", "Lorentz factors", 1, {0, 0, 0}, {}}};
-  s.scheme_fields[0].values.assign(n, 1.25);
+  SnapshotData s;
+  s.dimension = 2, s.time = 0.5, s.kernel_name = "M4", s.scheme = "special_relativistic";
+  s.parameters = {{"Problem:type", "sod"}};
+  s.fields = field_columns(p, field_group::snapshot, 3);
   return s;
+}
+
+FieldColumn& column(SnapshotData& s, const std::string& name) {
+  FieldColumn* c = find_column(s.fields, name);
+  if (!c) throw std::logic_error("no column " + name);
+  return *c;
 }
 
 template <class T>
@@ -60,11 +69,24 @@ TEST(Snapshot, HeaderCountsAndDatasetsHaveOneRowPerParticle) {
   EXPECT_EQ(values_of<unsigned>(dump.at("/Header@NumPart_Total")),
             (std::vector<unsigned>{5, 0, 0, 0, 0, 0}));
   EXPECT_EQ(dump.at("/PartType0/Coordinates").dims, (std::vector<hsize_t>{5, 3}));
+  std::vector<double> coordinates;  // 2D positions, the third column zero
+  for (std::size_t i = 0; i < 5; ++i)
+    coordinates.insert(coordinates.end(), {0.1 * i, 0.1 * i + 1, 0.0});
+  EXPECT_EQ(values_of<double>(dump.at("/PartType0/Coordinates")), coordinates);
   EXPECT_EQ(values_of<double>(dump.at("/PartType0/Masses")), (std::vector<double>{1, 2, 3, 4, 5}));
   EXPECT_EQ(values_of<std::uint64_t>(dump.at("/PartType0/ParticleIDs")),
             (std::vector<std::uint64_t>{100, 101, 102, 103, 104}));
   EXPECT_EQ(dump.at("/PartType0/LorentzFactor").dims, (std::vector<hsize_t>{5}));
+  EXPECT_EQ(values_of<double>(dump.at("/PartType0/LorentzFactor")),
+            (std::vector<double>(5, 1.25)));
+  EXPECT_EQ(values_of<std::uint8_t>(dump.at("/PartType0/Frozen")),
+            (std::vector<std::uint8_t>{1, 0, 0, 0, 0}));
   EXPECT_TRUE(dump.count("/PartType0/Frozen@Description"));
+  EXPECT_EQ(values_of<float>(dump.at("/PartType0/Velocities@U_t exponent")),
+            std::vector<float>{-1.0f});
+  // Fields outside the snapshot group (accelerations, the tree keys) are not written.
+  EXPECT_FALSE(dump.count("/PartType0/Accelerations"));
+  EXPECT_FALSE(dump.count("/PartType0/TreeKey"));
 }
 
 TEST(Snapshot, NoParticlesGiveEmptyDatasets) {
@@ -79,10 +101,10 @@ TEST(Snapshot, ArraysOfTheWrongLengthAreRefusedBeforeAFileIsCreated) {
   TempDir dir;
   const std::string path = dir.path("snapshot.hdf5");
   SnapshotData short_field = small_snapshot(4);
-  short_field.scheme_fields[0].values.pop_back();
+  column(short_field, "LorentzFactor").as<double>().pop_back();
   EXPECT_THROW(write_snapshot(path, short_field), std::logic_error);
   SnapshotData long_positions = small_snapshot(4);
-  long_positions.coordinates.push_back(0.0);
+  column(long_positions, "Coordinates").as<double>().push_back(0.0);
   EXPECT_THROW(write_snapshot(path, long_positions), std::logic_error);
   EXPECT_TRUE(fs::is_empty(fs::path(path).parent_path()));
 }

@@ -136,8 +136,7 @@ struct SrGas {
 
 template <int D>
 void build_tree(SrGas<D>& g) {
-  g.p.relativistic = true;
-  g.p.resize(g.p.size());
+  g.p.store_groups(field_group::relativistic);
   const auto order = Octree<D>::morton_order(g.p.x, g.keys);
   g.p.permute(order);
   g.tree.build(g.p.x, g.keys, g.box);
