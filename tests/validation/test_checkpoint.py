@@ -1,7 +1,8 @@
 """Checkpoint and restart (issue 7, serial part): a run stopped and restarted
 from its checkpoint writes, byte for byte, the particle data and the
 conserved-quantity log of the uninterrupted run, with global and with block
-time steps; SIGTERM and SIGINT end a run cleanly with a checkpoint and a
+time steps, and for the special-relativistic scheme also on 2 and 3 MPI
+ranks; SIGTERM and SIGINT end a run cleanly with a checkpoint and a
 message saying how to continue; a run killed with SIGKILL at random moments
 leaves only complete files under final names and can be resumed; and the
 particle data do not depend on the number of OpenMP threads."""
@@ -160,6 +161,74 @@ def test_chained_restarts_into_another_directory(tmp_path, uninterrupted):
     assert_same_particle_data(reference / final, second / final)
 
 
+# Special-relativistic runs: on restore the scheme rebuilds the tree (and,
+# distributed, the halo) of the last force evaluation, which the opening
+# kick's pressure work walks (a restart used to crash there). Small versions
+# of the shipped 1D and 2D shock tubes, each stopped at 2/5 of its steps.
+SR_CASES = {
+    "srshock1d": ("srshock1d", ["Problem:resolution=400", "TimeIntegration:end_time=0.1",
+                                "Output:times=[0.05]"]),
+    "srshock2d": ("srshock2d", ["TimeIntegration:end_time=0.02", "Output:times=[0.01]"]),
+}
+# (ranks of the stopped run, ranks of the restart); (1, 1): serial, without mpirun.
+SR_LAYOUTS = [(1, 1), (2, 2), (2, 3)]
+
+
+@pytest.fixture(scope="module")
+def uninterrupted_sr(tmp_path_factory):
+    """Each special-relativistic case run to the end by one process on one thread."""
+    cache = {}
+
+    def get(case):
+        if case not in cache:
+            problem, overrides = SR_CASES[case]
+            directory = tmp_path_factory.mktemp(f"full_{case}")
+            run(problem, directory, overrides)
+            cache[case] = directory
+        return cache[case]
+
+    return get
+
+
+@pytest.mark.parametrize("ranks", SR_LAYOUTS, ids=[f"{a}to{b}ranks" for a, b in SR_LAYOUTS])
+@pytest.mark.parametrize("case", sorted(SR_CASES))
+def test_stopped_and_restarted_relativistic_run_equals_the_uninterrupted_run(case, ranks,
+                                                                              tmp_path,
+                                                                              uninterrupted_sr):
+    first, second = ranks
+    problem, overrides = SR_CASES[case]
+    reference = uninterrupted_sr(case)
+    stop = 2 * step_count(reference) // 5
+    assert stop >= 5
+    stopping = [*overrides, f"TimeIntegration:stop_after_steps={stop}"]
+    checkpoint = tmp_path / "checkpoint.hdf5"
+    if (first, second) == (1, 1):
+        run(problem, tmp_path, stopping)
+    else:
+        from test_mpi_runs import MPIRUN, mpi_run
+        if MPIRUN is None:
+            pytest.skip("no mpirun (MPI not installed)")
+        mpi_run(first, 1, f"{problem}.yaml", tmp_path, stopping)
+    with h5py.File(checkpoint, "r") as f:
+        assert f["RunState"].attrs["Step"] == stop
+        assert f["Header"].attrs["Scheme"] in (b"special_relativistic", "special_relativistic")
+        for name in ("ComputingFrameDensity", "LorentzFactor", "CanonicalMomentum",
+                     "CanonicalEnergy", "CanonicalEnergyDissipation",
+                     "CanonicalEnergyThermalRate", "Enthalpy", "TreeKey"):
+            assert name in f["Particles"], name
+    # It ended with a snapshot before the end time, which the restart overwrites.
+    with h5py.File(tmp_path / snapshot_names(tmp_path)[-1], "r") as stopped, \
+            h5py.File(reference / snapshot_names(reference)[-1], "r") as final:
+        assert stopped["Header"].attrs["Time"] < final["Header"].attrs["Time"]
+    if (first, second) == (1, 1):
+        run(problem, tmp_path, overrides, restart=checkpoint)
+    else:
+        mpi_run(second, 1, f"{problem}.yaml", tmp_path, overrides,
+                extra=["--restart", str(checkpoint)])
+    assert_same_runs(reference, tmp_path)
+    assert not list(tmp_path.glob("*.tmp"))
+
+
 def test_restart_refuses_a_checkpoint_of_other_physics(tmp_path):
     problem, overrides = case_setup("sod1d", "global")
     run(problem, tmp_path, [*overrides, "TimeIntegration:stop_after_steps=5"])
@@ -223,7 +292,7 @@ def test_signal_stops_the_run_with_a_checkpoint_and_how_to_continue(signal_numbe
     with h5py.File(checkpoint, "r") as f:
         assert f["RunState"].attrs["Step"] == int(match[2])
         assert f["RunState"].attrs["Time"] == float(match[1])
-        assert f["Particles/Position"].shape[0] == f["Header"].attrs["ParticleCount"] > 0
+        assert f["Particles/Coordinates"].shape[0] == f["Header"].attrs["ParticleCount"] > 0
     last_row = (tmp_path / "conserved.csv").read_text().splitlines()[-1]
     assert last_row.split(",")[0] == match[2]
     # The printed command continues the run to its end.
@@ -238,10 +307,12 @@ def test_signal_stops_the_run_with_a_checkpoint_and_how_to_continue(signal_numbe
 
 SNAPSHOT_DATASETS = {"Coordinates", "Velocities", "Masses", "Density", "InternalEnergy",
                      "Pressure", "SmoothingLength", "SoundSpeed", "ParticleIDs", "Frozen"}
-CHECKPOINT_DATASETS = {"Position", "Velocity", "Acceleration", "Mass", "Density",
+# The field table's checkpoint fields of a Newtonian store (src/core/fields.hpp).
+CHECKPOINT_DATASETS = {"Coordinates", "Velocities", "Accelerations", "Masses", "Density",
                        "InternalEnergy", "InternalEnergyRate", "Pressure", "SoundSpeed",
                        "SmoothingLength", "GradHFactor", "SignalVelocity", "VelocityDivergence",
-                       "ParticleIDs", "Frozen", "TimeBin", "StepBegin", "StepLength"}
+                       "PressureTerm", "ParticleIDs", "Frozen", "TimeBin", "StepBegin",
+                       "StepLength", "TreeKey", "Cost"}
 
 
 def assert_complete(path, group, names, rows):
