@@ -26,7 +26,9 @@ struct FaceOutflow {
 // Per face, index 2 axis + side.
 using OutflowTotals = std::array<FaceOutflow, 6>;
 
-inline int face_index(int axis, int side) { return 2 * axis + side; }
+inline int face_index(int axis, int side) {
+  return 2 * axis + side;
+}
 
 // The open faces of a D-dimensional box, by index.
 template <int D>

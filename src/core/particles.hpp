@@ -59,7 +59,9 @@ struct Particles {
   // other fields stay empty, so a run pays only for its own.
   unsigned stored = field_group::newtonian;
 
-  bool stores(const FieldInfo& field) const { return (field.groups & stored) != 0; }
+  bool stores(const FieldInfo& field) const {
+    return (field.groups & stored) != 0;
+  }
 
   // Holds the fields of `groups` from now on (sized like the others).
   void store_groups(unsigned groups) {
@@ -77,7 +79,9 @@ struct Particles {
     visit_fields(*this, f);
   }
 
-  std::size_t size() const { return x.size(); }
+  std::size_t size() const {
+    return x.size();
+  }
 
   void resize(std::size_t n) {
     for_each_field([n](auto& field, const FieldInfo&) { field.resize(n); });
@@ -85,14 +89,24 @@ struct Particles {
 
   static constexpr std::uint8_t halo_copy = 0x80;
 
-  bool is_ghost(std::size_t a) const { return ghost_flip[a] != 0; }
-  bool is_halo_copy(std::size_t a) const { return (ghost_flip[a] & halo_copy) != 0; }
-  bool is_mirror_ghost(std::size_t a) const { return (ghost_flip[a] & ~halo_copy) != 0; }
+  bool is_ghost(std::size_t a) const {
+    return ghost_flip[a] != 0;
+  }
+  bool is_halo_copy(std::size_t a) const {
+    return (ghost_flip[a] & halo_copy) != 0;
+  }
+  bool is_mirror_ghost(std::size_t a) const {
+    return (ghost_flip[a] & ~halo_copy) != 0;
+  }
   // Integrated here: a particle of this rank (no ghost, no halo copy), not frozen.
-  bool evolved(std::size_t a) const { return !frozen[a] && ghost_flip[a] == 0; }
+  bool evolved(std::size_t a) const {
+    return !frozen[a] && ghost_flip[a] == 0;
+  }
 
   // The real particle a slot stands for: itself, or a ghost's source.
-  std::uint32_t source_of(std::uint32_t a) const { return is_ghost(a) ? ghost_source[a] : a; }
+  std::uint32_t source_of(std::uint32_t a) const {
+    return is_ghost(a) ? ghost_source[a] : a;
+  }
 
   // Reorders every field so that new slot i holds old slot order[i]; ghost
   // sources follow their particles.
@@ -132,7 +146,7 @@ struct Particles {
   template <class Self, class F>
   static void visit_fields(Self& self, F& f) {
     std::size_t k = 0;
-#define KILONOVA_VISIT_FIELD(member, ...)                                   \
+#define KILONOVA_VISIT_FIELD(member, ...) \
   if (const FieldInfo& info = particle_field(k++); self.stores(info)) f(self.member, info);
     KILONOVA_PARTICLE_FIELDS(KILONOVA_VISIT_FIELD)
 #undef KILONOVA_VISIT_FIELD

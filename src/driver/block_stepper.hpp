@@ -42,8 +42,7 @@ class BlockStepper {
   // From t to `target` (an output time, where every particle lands), output
   // `output_index`. False if stop_after_steps ended it. With `resume` (a
   // restart), the interval is taken up between two ticks.
-  bool advance(double target, std::size_t output_index,
-               std::optional<BlockPosition> resume = {}) {
+  bool advance(double target, std::size_t output_index, std::optional<BlockPosition> resume = {}) {
     const double interval_start = resume ? resume->interval_start : s_.t;
     const double tick = (target - interval_start) / static_cast<double>(ticks_per_interval);
     Tick now = resume ? resume->now : 0;
@@ -68,8 +67,7 @@ class BlockStepper {
       drift(static_cast<double>(next - now) * tick);
       now = next;
       const double before = s_.t;
-      s_.t = now == ticks_per_interval ? target
-                                       : interval_start + static_cast<double>(now) * tick;
+      s_.t = now == ticks_per_interval ? target : interval_start + static_cast<double>(now) * tick;
       active = update_forces_at(now, tick, before);
       const auto kick = std::chrono::steady_clock::now();
       Tick shortest = ticks_per_interval;
@@ -91,8 +89,7 @@ class BlockStepper {
           dt, diagnostics_.with_potential(conserved_quantities(
                   p, [&](std::size_t a) { return at_tick(a, now, tick, true); }, s_.comm())));
       if (now < ticks_per_interval) start_steps(active, now, target - interval_start, tick);
-      if (!s_.options.quiet &&
-          (s_.step % s_.output.status_every == 0 || now == ticks_per_interval))
+      if (!s_.options.quiet && (s_.step % s_.output.status_every == 0 || now == ticks_per_interval))
         diagnostics_.print_status(dt, active_count);
     }
     return true;
@@ -111,12 +108,11 @@ class BlockStepper {
 #pragma omp parallel for reduction(max : too_short)
     for (std::size_t k = 0; k < active.size(); ++k) {
       const std::uint32_t a = active[k];
-      double dt = particle_time_step(p.h[a], p.vsig[a], norm(p.a[a]), s_.time.cfl,
-                                     s_.time.force_factor);
+      double dt =
+          particle_time_step(p.h[a], p.vsig[a], norm(p.a[a]), s_.time.cfl, s_.time.force_factor);
       const int required = bin_for_time_step(dt, interval);
       if (required > max_time_bin) too_short = 1;
-      bins[a] =
-          next_bin(std::min(required, max_time_bin), s_.step == 0 ? 0 : int{p.bin[a]}, now);
+      bins[a] = next_bin(std::min(required, max_time_bin), s_.step == 0 ? 0 : int{p.bin[a]}, now);
     }
     if (s_.comm().allreduce_max(long{too_short}))
       throw std::runtime_error(fmt::format(
@@ -270,7 +266,8 @@ class BlockStepper {
     bool changed = layers_.update(previous_time, s_.t);
     for (std::size_t a = 0; changed && a < s_.p.size(); ++a)
       if (s_.p.evolved(a) && s_.p.step_length[a] == 0) s_.p.step_begin[a] = now;
-    changed |= outflow_.remove_leaving([&](std::size_t a) { return at_tick(a, now, tick, false); }) > 0;
+    changed |=
+        outflow_.remove_leaving([&](std::size_t a) { return at_tick(a, now, tick, false); }) > 0;
     if (changed) s_.updates_since_sort = static_cast<double>(s_.real_total);
     std::vector<std::uint32_t> active;
     pipeline_.with_ghost_retries([&](double margin, bool first) {

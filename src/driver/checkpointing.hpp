@@ -63,8 +63,8 @@ class Checkpointing {
       throw InputError(fmt::format(
           "{}: checkpoint {} holds {} particles ({} evolved, {} fields) and output {}, the "
           "initial conditions have {} ({} evolved, {} fields) and {} outputs",
-          s_.params.file(), path, restored_count, restored_evolved, c.scheme,
-          c.run.next_output, s_.real_count(), s_.evolved_count, scheme_.name(), outputs));
+          s_.params.file(), path, restored_count, restored_evolved, c.scheme, c.run.next_output,
+          s_.real_count(), s_.evolved_count, scheme_.name(), outputs));
     const bool refits = s_.time.block_steps && !s_.has_mirror_walls();
     s_.p = std::move(restored);
     s_.evolved_count = restored_evolved;

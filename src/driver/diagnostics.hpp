@@ -15,8 +15,8 @@
 #include <string>
 
 #include "driver/acceleration_sources.hpp"
-#include "driver/simulation_state.hpp"
 #include "driver/scheme.hpp"
+#include "driver/simulation_state.hpp"
 #include "io/checkpoint.hpp"
 #include "io/snapshot.hpp"
 
@@ -42,8 +42,7 @@ class Diagnostics {
       // What has left through each open face or moving frozen layer so far
       // (boundary/outflow.hpp).
       for (const int face : open_faces_)
-        for (const char* what :
-             {"mass", "momentum_x", "momentum_y", "momentum_z", "energy"})
+        for (const char* what : {"mass", "momentum_x", "momentum_y", "momentum_z", "energy"})
           log_ << ",outflow_" << face_name(face) << "_" << what;
       log_ << "\n";
     } else {
@@ -53,9 +52,7 @@ class Diagnostics {
   }
 
   // The scheme's totals with the sources' potential energy (collective).
-  ConservedQuantities totals() const {
-    return with_potential(scheme_.totals());
-  }
+  ConservedQuantities totals() const { return with_potential(scheme_.totals()); }
   ConservedQuantities with_potential(ConservedQuantities c) const {
     c.potential = sources_.potential_energy(s_.p, s_.comm());
     return c;
@@ -131,16 +128,23 @@ class Diagnostics {
     const double updates = s_.updates - loop_start_.updates;
     const auto rss = static_cast<std::uint64_t>(peak_resident_bytes());
     const StepTimers& t = loop_timers_;
-    std::array<double, 9> slowest{t.tree,      t.density, t.forces,         t.integrate,
-                                  t.io,        loop_communication_.seconds, wall_seconds_,
-                                  startup_seconds_, static_cast<double>(rss)};
+    std::array<double, 9> slowest{t.tree,
+                                  t.density,
+                                  t.forces,
+                                  t.integrate,
+                                  t.io,
+                                  loop_communication_.seconds,
+                                  wall_seconds_,
+                                  startup_seconds_,
+                                  static_cast<double>(rss)};
     comm.allreduce(std::span<double>(slowest), Reduction::max);
     const auto bytes = comm.allreduce_sum(loop_communication_.bytes);
     const auto halo_copies = comm.allreduce_sum(std::uint64_t{s_.domain.halo_slots().size()});
     const auto all_rss = comm.allreduce_sum(rss);
     const long min_neighbours = comm.allreduce_min(long{s_.last_forces.min_neighbours});
     const long max_neighbours = comm.allreduce_max(long{s_.last_forces.max_neighbours});
-    const double interactions = comm.allreduce_sum(static_cast<double>(s_.last_forces.interactions));
+    const double interactions =
+        comm.allreduce_sum(static_cast<double>(s_.last_forces.interactions));
     const long steps = s_.step - loop_start_.step;
     const double wall = slowest[6], io = slowest[4];
     const double compute = std::max(1e-12, wall - io);
@@ -161,8 +165,10 @@ class Diagnostics {
     j["loop_seconds"] = wall;
     j["startup_seconds"] = slowest[7];
     j["particle_updates_per_second"] = updates > 0.0 ? updates / compute : 0.0;
-    j["breakdown_seconds"] = {{"tree", slowest[0]},      {"density", slowest[1]},
-                              {"forces", slowest[2]},    {"integration", slowest[3]},
+    j["breakdown_seconds"] = {{"tree", slowest[0]},
+                              {"density", slowest[1]},
+                              {"forces", slowest[2]},
+                              {"integration", slowest[3]},
                               {"io", slowest[4]}};
     j["h_iterations_per_particle_step"] =
         (s_.h_iterations - loop_start_.h_iterations) / std::max(1.0, updates);

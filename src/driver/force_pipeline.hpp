@@ -11,8 +11,8 @@
 
 #include "boundary/ghosts.hpp"
 #include "driver/acceleration_sources.hpp"
-#include "driver/simulation_state.hpp"
 #include "driver/scheme.hpp"
+#include "driver/simulation_state.hpp"
 #include "hydro/density.hpp"
 #include "tree/neighbour_lists.hpp"
 
@@ -124,9 +124,9 @@ class ForcePipeline {
   }
 
   // Solves h and rho of `active` (recording force partners in `lists`, if
-  // given), within an evaluation of `active` (evaluate() has counted them). With block steps, the inactive neighbours' densities are summed
-  // afresh too, at their drifted h: the active particles' forces then see the
-  // pressures of the current configuration. In development builds
+  // given), within an evaluation of `active` (evaluate() has counted them). With block steps, the
+  // inactive neighbours' densities are summed afresh too, at their drifted h: the active particles'
+  // forces then see the pressures of the current configuration. In development builds
   // (docs/performance.md), predicting them by drho/dt = -rho div v instead
   // left the 2D Sedov blast (64^2) with an energy error of +2.1e-3, stale
   // densities -5.8e-3; summed ones give -3.5e-4 (global step: -5.1e-4). The

@@ -11,8 +11,8 @@
 #include "driver/force_pipeline.hpp"
 #include "driver/moving_layers.hpp"
 #include "driver/outflow.hpp"
-#include "driver/simulation_state.hpp"
 #include "driver/scheme.hpp"
+#include "driver/simulation_state.hpp"
 #include "hydro/forces.hpp"
 
 namespace kilonova {
@@ -34,8 +34,7 @@ class GlobalStepper {
   // advance.
   Step advance(double target) {
     const double remaining = target - s_.t;
-    double dt =
-        s_.comm().allreduce_min(global_time_step(s_.p, s_.time.cfl, s_.time.force_factor));
+    double dt = s_.comm().allreduce_min(global_time_step(s_.p, s_.time.cfl, s_.time.force_factor));
     bool lands = false;
     if (dt >= remaining) {
       dt = remaining, lands = true;

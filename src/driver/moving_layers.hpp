@@ -99,9 +99,11 @@ class MovingLayers {
     s_.evolved_count = static_cast<std::size_t>(static_cast<long>(s_.evolved_count) + counts[0]);
     const long entered_everywhere = s_.comm().allreduce_sum(entered);
     s_.real_total += static_cast<std::size_t>(entered_everywhere);
-    const std::size_t left = outflow_.remove_where(
-        [&](std::size_t a) { return past_outflow_face(a); },
-        [&](std::size_t a) { return std::pair{p.v[a], p.u[a]}; });
+    const std::size_t left =
+        outflow_.remove_where([&](std::size_t a) { return past_outflow_face(a); },
+                              [&](std::size_t a) {
+                                return std::pair{p.v[a], p.u[a]};
+                              });
     return counts[1] != 0 || left != 0 || entered_everywhere != 0;
   }
 

@@ -66,8 +66,7 @@ void check_output_folder(const Parameters& params, const std::string& directory,
   throw InputError(fmt::format(
       "{}: Output:directory {} holds the outputs of another run ({}{}); {} (--overwrite or "
       "Output:overwrite: true removes them), or choose another directory",
-      params.file(), directory, names,
-      found.empty() ? "" : fmt::format(", run {}", found),
+      params.file(), directory, names, found.empty() ? "" : fmt::format(", run {}", found),
       restart ? fmt::format("the checkpoint continues run {}", identifier)
               : "a new run does not mix its files with them"));
 }

@@ -50,8 +50,7 @@ class Scheme {
   // Density, primitive variables and forces of `active` for the given
   // velocities and energies (ghost entries refreshed).
   virtual Evaluation evaluate(ForcePipeline<D, Kernel>& pipeline, std::vector<Vec<D>>& v,
-                              std::vector<double>& u,
-                              const std::vector<std::uint32_t>& active) = 0;
+                              std::vector<double>& u, const std::vector<std::uint32_t>& active) = 0;
   // A global step's half kick of the listed particles; `time` is the time
   // the kicked state belongs to.
   virtual void kick(const std::vector<std::uint32_t>& list, double half_dt, double time) = 0;

@@ -46,8 +46,8 @@ struct ConservedQuantities {
 
   // As RunState::initial_conserved stores them.
   std::array<double, 8> as_array() const {
-    return {mass, momentum[0], momentum[1], momentum[2], momentum_scale, kinetic, internal,
-            potential};
+    return {mass,           momentum[0], momentum[1], momentum[2],
+            momentum_scale, kinetic,     internal,    potential};
   }
   static ConservedQuantities from_array(const std::array<double, 8>& q) {
     return {q[0], {q[1], q[2], q[3]}, q[4], q[5], q[6], q[7]};
@@ -116,14 +116,14 @@ struct SimulationState {
   double t = 0.0;
   long step = 0;
   int snapshot_count = 0;
-  double updates = 0.0;               // particle updates
-  long woken = 0;                     // block steps cut short by the limiter
-  double outgrown = 0.0;              // h solves that outgrew the lists' reach
-  double h_iterations = 0.0;          // of every h solve
-  std::size_t last_force_count = 0;   // particles of the last force evaluation, on all ranks
-  std::size_t evolved_count = 0;      // on all ranks
-  std::size_t real_total = 0;         // particles (not ghosts) on all ranks
-  double updates_since_sort = 0.0;    // block steps: updates since the tree was sorted
+  double updates = 0.0;                    // particle updates
+  long woken = 0;                          // block steps cut short by the limiter
+  double outgrown = 0.0;                   // h solves that outgrew the lists' reach
+  double h_iterations = 0.0;               // of every h solve
+  std::size_t last_force_count = 0;        // particles of the last force evaluation, on all ranks
+  std::size_t evolved_count = 0;           // on all ranks
+  std::size_t real_total = 0;              // particles (not ghosts) on all ranks
+  double updates_since_sort = 0.0;         // block steps: updates since the tree was sorted
   std::int64_t clamps_before_restart = 0;  // EOS clamps of the run before its checkpoint
   ConservedQuantities initial;
   OutflowTotals outflow;  // what left through each open face

@@ -31,7 +31,8 @@ void write_snapshot(SimulationState<D>& s, const Scheme<D, Kernel>& scheme) {
   SnapshotData data;
   data.dimension = D;
   data.time = s.t;
-  for (int i = 0; i < D; ++i) data.box_lengths[i] = s.box.length[i], data.periodic[i] = s.box.periodic[i];
+  for (int i = 0; i < D; ++i)
+    data.box_lengths[i] = s.box.length[i], data.periodic[i] = s.box.periodic[i];
   data.kernel_name = std::string(Kernel::name);
   data.kernel_support = Kernel::support;
   data.scheme = std::string(scheme.name());

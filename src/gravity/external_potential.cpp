@@ -13,22 +13,21 @@ void declare_external_potential_parameters(ParameterSchema& schema) {
                           {"none", "uniform", "point_mass"}));
   schema.add(real_list_param("ExternalPotential", "acceleration", "[0, 0, 0]",
                              "uniform: the field g (one value per dimension used)"));
-  schema.add(greater_than(real_param("ExternalPotential", "G", 1.0,
-                                     "point_mass: gravitational constant in code units"),
-                          0.0));
+  schema.add(greater_than(
+      real_param("ExternalPotential", "G", 1.0, "point_mass: gravitational constant in code units"),
+      0.0));
   schema.add(at_least(real_param("ExternalPotential", "mass", 0.0, "point_mass: mass M"), 0.0));
   schema.add(real_list_param("ExternalPotential", "position", "[0, 0, 0]",
                              "point_mass: position of the mass"));
-  schema.add(at_least(real_param("ExternalPotential", "softening", 0.0,
-                                 "point_mass: Plummer softening length eps"),
-                      0.0));
+  schema.add(at_least(
+      real_param("ExternalPotential", "softening", 0.0, "point_mass: Plummer softening length eps"),
+      0.0));
 }
 
 namespace {
 std::array<double, 3> three_components(const Parameters& params, const char* key) {
   const std::vector<double> values = params.reals("ExternalPotential", key);
-  if (values.size() > 3)
-    params.fail("ExternalPotential", key, "must have at most 3 components");
+  if (values.size() > 3) params.fail("ExternalPotential", key, "must have at most 3 components");
   std::array<double, 3> out{};
   for (std::size_t i = 0; i < values.size(); ++i) out[i] = values[i];
   return out;

@@ -19,7 +19,7 @@ class ParameterSchema;
 class Parameters;
 
 struct ExternalPotentialConfig {
-  std::string type = "none";  // none, uniform, point_mass
+  std::string type = "none";             // none, uniform, point_mass
   std::array<double, 3> acceleration{};  // uniform: g
   double gravitational_constant = 1.0;   // point_mass: G
   double mass = 0.0;                     // point_mass: M

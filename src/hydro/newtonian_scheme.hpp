@@ -61,7 +61,7 @@ class NewtonianScheme final : public Scheme<D, Kernel> {
     s_.timers.density += seconds_since(start);
     start = std::chrono::steady_clock::now();
     s_.last_forces = compute_forces<Kernel, D>(p, velocity, u, s_.tree, s_.sph, active,
-                                              pipeline.paired(), &pipeline.lists());
+                                               pipeline.paired(), &pipeline.lists());
     const NeighbourLists& lists = pipeline.lists();
     for (std::size_t k = 0; k < active.size(); ++k)
       p.cost[active[k]] = static_cast<float>(lists.complete(k) ? lists.of(k).size() : 0);
@@ -86,16 +86,19 @@ class NewtonianScheme final : public Scheme<D, Kernel> {
 
   ConservedQuantities totals() const override {
     return conserved_quantities(
-        s_.p, [this](std::size_t a) { return std::pair{s_.p.v[a], s_.p.u[a]}; }, s_.comm());
+        s_.p,
+        [this](std::size_t a) {
+          return std::pair{s_.p.v[a], s_.p.u[a]};
+        },
+        s_.comm());
   }
 
   // P and c_s of the synchronised state (the force evaluation used predicted u).
   void complete_snapshot(SnapshotData& snapshot) const override {
     std::vector<FieldColumn>& f = snapshot.fields;
-    s_.eos->pressure_and_sound_speed(find_column(f, "Density")->as<double>(),
-                                     find_column(f, "InternalEnergy")->as<double>(),
-                                     find_column(f, "Pressure")->as<double>(),
-                                     find_column(f, "SoundSpeed")->as<double>());
+    s_.eos->pressure_and_sound_speed(
+        find_column(f, "Density")->as<double>(), find_column(f, "InternalEnergy")->as<double>(),
+        find_column(f, "Pressure")->as<double>(), find_column(f, "SoundSpeed")->as<double>());
   }
 
  private:

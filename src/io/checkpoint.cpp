@@ -116,8 +116,9 @@ void check_columns(const Checkpoint& c) {
 void write_particles(hid_t file, const std::vector<FieldColumn>& columns, const Rows& rows) {
   hid_t group = create_group(file, "/Particles");
   for (const FieldColumn& c : columns)
-    std::visit([&](const auto& values) { write_array(group, c.name.c_str(), values, c.width, rows); },
-               c.values);
+    std::visit(
+        [&](const auto& values) { write_array(group, c.name.c_str(), values, c.width, rows); },
+        c.values);
   H5Gclose(group);
 }
 
@@ -258,10 +259,12 @@ Checkpoint read_checkpoint(const std::string& path) {
 }
 
 bool may_differ_on_restart(const std::string& section_key) {
-  static const char* const allowed[] = {
-      "Output:directory", "Output:overwrite", "Output:status_every",
-      "Output:checkpoint_wall_interval", "TimeIntegration:stop_after_steps",
-      "TimeIntegration:max_steps"};
+  static const char* const allowed[] = {"Output:directory",
+                                        "Output:overwrite",
+                                        "Output:status_every",
+                                        "Output:checkpoint_wall_interval",
+                                        "TimeIntegration:stop_after_steps",
+                                        "TimeIntegration:max_steps"};
   for (const char* key : allowed)
     if (section_key == key) return true;
   return false;

@@ -15,9 +15,9 @@
 
 namespace kilonova {
 
-using ColumnValues = std::variant<std::vector<double>, std::vector<float>,
-                                  std::vector<std::uint64_t>, std::vector<std::uint32_t>,
-                                  std::vector<std::uint8_t>>;
+using ColumnValues =
+    std::variant<std::vector<double>, std::vector<float>, std::vector<std::uint64_t>,
+                 std::vector<std::uint32_t>, std::vector<std::uint8_t>>;
 
 // One dataset: `width` values per row, row after row.
 struct FieldColumn {

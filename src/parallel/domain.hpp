@@ -212,15 +212,14 @@ class Domain {
   // halo copies (the copies keep their slots and marks). Collective.
   template <unsigned Group>
   void refresh_halo_copies(Particles<D>& p) const {
-    to_copies<FieldBytes<D, Group>>([&](std::uint32_t a) { return pack_fields<D, Group>(p, a); },
-                                    [&](std::uint32_t c, const FieldBytes<D, Group>& r) {
-                                      unpack_fields<D>(p, c, r, false);
-                                    });
+    to_copies<FieldBytes<D, Group>>(
+        [&](std::uint32_t a) { return pack_fields<D, Group>(p, a); },
+        [&](std::uint32_t c, const FieldBytes<D, Group>& r) { unpack_fields<D>(p, c, r, false); });
   }
 
   // `list` and the halo copies of evolved particles.
-  std::vector<std::uint32_t> with_evolved_halo_copies(const Particles<D>& p,
-                                                      const std::vector<std::uint32_t>& list) const {
+  std::vector<std::uint32_t> with_evolved_halo_copies(
+      const Particles<D>& p, const std::vector<std::uint32_t>& list) const {
     std::vector<std::uint32_t> out = list;
     for (const std::uint32_t a : received_slots_)
       if (!p.frozen[a]) out.push_back(a);
@@ -249,7 +248,8 @@ class Domain {
         [&](std::uint32_t a) { return pack_fields<D, Group>(p, a); }, &received_counts_);
     const std::size_t first = p.size();
     p.resize(first + records.size());
-    for (std::size_t i = 0; i < records.size(); ++i) unpack_fields<D>(p, first + i, records[i], true);
+    for (std::size_t i = 0; i < records.size(); ++i)
+      unpack_fields<D>(p, first + i, records[i], true);
     return records.size();
   }
 

@@ -119,8 +119,7 @@ class RelativisticScheme final : public Scheme<D, Kernel> {
   }
 
   // Per baryon, as the totals: nu, nu S, nu (epsilon - 1).
-  typename Scheme<D, Kernel>::Content content(std::size_t a, const Vec<D>&,
-                                              double) const override {
+  typename Scheme<D, Kernel>::Content content(std::size_t a, const Vec<D>&, double) const override {
     const double nu = s_.p.m[a];
     return {nu, s_.p.S[a] * nu, nu * (s_.p.epsilon[a] - 1.0)};
   }
