@@ -66,11 +66,8 @@ def test_mass_and_momentum_are_those_of_gas_plus_outflow(stream):
         assert np.abs(energy / energy[0] - 1).max() < 1e-2
 
 
-@pytest.mark.parametrize("steps", ["global", "block"])
-def test_an_open_run_restarts_bitwise(stream, tmp_path, steps):
-    kind, reference = stream
-    if kind != steps:
-        pytest.skip("compared with the run of the same time stepping")
+def test_an_open_run_restarts_bitwise(stream, tmp_path):
+    steps, reference = stream
     run_problem("sod", tmp_path, *STREAM, f"TimeIntegration:time_steps={steps}",
                 "TimeIntegration:stop_after_steps=150")
     arguments = ["run", PROBLEMS / "sod.yaml", "-P", f"Output:directory={tmp_path}", "--quiet",
