@@ -21,6 +21,12 @@ struct FaceOutflow {
   double energy = 0.0;
 
   static constexpr std::size_t values = 5;
+
+  // As conserved.csv and the checkpoint hold them: mass, momentum x, y, z, energy.
+  std::array<double, values> as_array() const {
+    return {mass, momentum[0], momentum[1], momentum[2], energy};
+  }
+  static FaceOutflow from(const double* v) { return {v[0], {v[1], v[2], v[3]}, v[4]}; }
 };
 
 // Per face, index 2 axis + side.

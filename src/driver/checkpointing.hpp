@@ -84,10 +84,8 @@ class Checkpointing {
     s_.last_force_count = r.last_force_count, s_.updates_since_sort = r.updates_since_sort;
     // The constructor's force evaluation counted clamps of its own.
     s_.clamps_before_restart = r.eos_clamped_evaluations - s_.clamped_by_this_process();
-    for (std::size_t k = 0; k < s_.outflow.size(); ++k) {
-      const double* f = r.outflow.data() + FaceOutflow::values * k;
-      s_.outflow[k] = {f[0], {f[1], f[2], f[3]}, f[4]};
-    }
+    for (std::size_t k = 0; k < s_.outflow.size(); ++k)
+      s_.outflow[k] = FaceOutflow::from(r.outflow.data() + FaceOutflow::values * k);
     restored_from_ = path, restored_run_ = r;
     if (!s_.time.block_steps) return std::nullopt;
     // The first tick refits the tree of the last sort: rebuilt from its keys
@@ -156,10 +154,8 @@ class Checkpointing {
     r.conserved_log_bytes = s_.lead() ? std::filesystem::file_size(conserved_log_path_) : 0;
     s_.comm().broadcast(r.conserved_log_bytes);
     for (std::size_t k = 0; k < s_.outflow.size(); ++k) {
-      const FaceOutflow& f = s_.outflow[k];
-      const double values[FaceOutflow::values] = {f.mass, f.momentum[0], f.momentum[1],
-                                                  f.momentum[2], f.energy};
-      std::copy(values, values + FaceOutflow::values,
+      const auto values = s_.outflow[k].as_array();
+      std::copy(values.begin(), values.end(),
                 r.outflow.begin() + static_cast<long>(FaceOutflow::values * k));
     }
     r.block_interval_start = at.interval_start, r.block_tick = at.now;

@@ -68,9 +68,8 @@ class Diagnostics {
         s_.step, s_.t, dt, c.mass, c.momentum[0], c.momentum[1], c.momentum[2], c.kinetic,
         c.internal, c.potential, c.total());
     for (const int face : open_faces_) {
-      const FaceOutflow& f = s_.outflow[static_cast<std::size_t>(face)];
-      log_ << fmt::format(",{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}", f.mass, f.momentum[0],
-                          f.momentum[1], f.momentum[2], f.energy);
+      for (const double value : s_.outflow[static_cast<std::size_t>(face)].as_array())
+        log_ << fmt::format(",{:.17g}", value);
     }
     log_ << "\n";
     log_.flush();

@@ -25,9 +25,6 @@ class ForcePipeline {
                 const AccelerationSources<D>& sources)
       : s_(state), scheme_(scheme), sources_(sources) {}
 
-  SimulationState<D>& state() { return s_; }
-  const AccelerationSources<D>& sources() const { return sources_; }
-
   // Force partners recorded by the density walk (Newtonian forces read them),
   // and with block steps the partners of each active particle (the limiter's).
   NeighbourLists& lists() { return lists_; }

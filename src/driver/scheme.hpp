@@ -39,10 +39,9 @@ class Scheme {
   virtual void check_parameters(const SimulationState<D>&) const {}
   // Once, after the initial conditions are placed (the scheme's own state).
   virtual void start(ForcePipeline<D, Kernel>&) {}
-  // After a restart has replaced the particles, or particles left through an
-  // open face: what the next step reads of the last evaluation besides the
-  // particle fields.
-  virtual void particles_changed(ForcePipeline<D, Kernel>&) {}
+  // After a restart has replaced the particles: what the next step reads of
+  // the last evaluation besides the particle fields.
+  virtual void restarted(ForcePipeline<D, Kernel>&) {}
 
   // The velocities and energies the forces are evaluated with, half_dt ahead
   // of the particles' state (frozen particles as they are).

@@ -90,7 +90,7 @@ class Simulation {
     check_output_folder(s_.params, s_.output.directory, s_.run_identifier, true,
                         s_.output.overwrite);
     block_resume_ = checkpointing_.restore(c, path);
-    scheme_->particles_changed(pipeline_);
+    scheme_->restarted(pipeline_);
   }
 
   void run() {

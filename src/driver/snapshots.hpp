@@ -11,7 +11,6 @@
 #include "driver/scheme.hpp"
 #include "driver/simulation_state.hpp"
 #include "io/snapshot.hpp"
-#include "kilonova/version.hpp"
 
 namespace kilonova {
 

@@ -18,7 +18,6 @@ namespace kilonova {
 // The fields of `Group`, as bytes.
 template <int D, unsigned Group>
 struct FieldBytes {
-  static constexpr unsigned group = Group;
   std::array<std::byte, record_bytes(D, Group)> bytes{};
 };
 

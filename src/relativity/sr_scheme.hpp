@@ -44,9 +44,9 @@ class RelativisticScheme final : public Scheme<D, Kernel> {
   }
 
   // The opening kick's pressure work walks the tree of the last evaluation
-  // (with its halo): rebuilt from the particles' positions, which are those
-  // of that evaluation's sort, so after a restart the slots keep their order.
-  void particles_changed(ForcePipeline<D, Kernel>& pipeline) override {
+  // (with its halo): rebuilt from the restored positions, which are those of
+  // that evaluation's sort, so the slots keep their order.
+  void restarted(ForcePipeline<D, Kernel>& pipeline) override {
     pipeline.rebuild_tree(ghost_margin_of_restart);
     s_.tree.update_h_max(s_.p.h);
   }
